@@ -350,22 +350,51 @@ class WallSolver:
 
     def solve(self) -> int:
         """Solve for d_{n+1} with the current loads; returns the Newton iteration count.
-        Linear: one back-substitution with the factors kept from the first solve."""
+        Linear: one back-substitution with the factors kept from the first solve.
+
+        Nonlinear: full Newton from the warm start (the last iterate of the same window). If
+        that fails, it is retried from d_n, then from d_n with a backtracking line search on |F|
+        (damped Newton). In implicit coupling the last iterate may belong to the wild load of an
+        early quasi-Newton iterate: on Turek-Hron FSI3 the warm-started SVK Newton stalled in
+        window 3827. Full Newton stays the first try because a line search on |F| can stall
+        where full Newton converges through large excursions (Turek-Hron CSM1 from rest)."""
         u = self.u
         if self.fast_linear:
             u.x.array[:] = 0.0
-        elif self.linear or not self.warm_start:
+            return self._newton()
+        if self.linear or not self.warm_start:
             u.x.array[:] = self.u_n.x.array
+            if self.linear:
+                return self._newton()
+        failures = []
+        starts = [(False, False), (True, False), (True, True)]   # (from d_n, line search)
+        if np.array_equal(u.x.array, self.u_n.x.array):
+            starts = starts[1:]
+        for from_old, line_search in starts:
+            if from_old:
+                u.x.array[:] = self.u_n.x.array
+            try:
+                return self._newton(line_search)
+            except RuntimeError as err:
+                failures.append(f"{'from d_n' if from_old else 'warm start'}"
+                                f"{', line search' if line_search else ''}: {err}")
+        raise RuntimeError("Newton failed; " + "; ".join(failures))
+
+    def _newton(self, line_search: bool = False) -> int:
+        u = self.u
         its = 0
         r0 = None
+        fresh = False          # True when self.b already holds F at the current u
         while True:
-            self._assemble_residual()
+            if not fresh:
+                self._assemble_residual()
+            fresh = False
             rnorm = self.b.norm()
             if r0 is None:
                 r0 = rnorm
             if not self.linear and its > 0 and (rnorm <= self.atol or rnorm <= self.rtol * r0):
                 break
-            if its >= self.max_it:
+            if its >= self.max_it or not np.isfinite(rnorm):
                 raise RuntimeError(f"Newton did not converge in {its} iterations (|F| = {rnorm:.3e}, |F0| = {r0:.3e})")
             if not self.linear or not self._operator_ok:
                 self._assemble_operator()
@@ -376,7 +405,17 @@ class WallSolver:
             its += 1
             if self.linear:
                 break
-            if self.dx_vec.norm() <= self.stol * max(u.x.petsc_vec.norm(), 1e-300):
+            step = 1.0
+            for _ in range(6 if line_search else 0):
+                self._assemble_residual()
+                trial = self.b.norm()
+                if np.isfinite(trial) and (trial < rnorm or trial <= 10.0 * max(self.atol, self.rtol * r0)):
+                    fresh = True
+                    break
+                step *= 0.5       # take back half of the remaining step: u = u_old - step dx
+                u.x.petsc_vec.axpy(step, self.dx_vec)
+                u.x.scatter_forward()
+            if step * self.dx_vec.norm() <= self.stol * max(u.x.petsc_vec.norm(), 1e-300):
                 break
         self.newton_its = its
         return its

@@ -48,6 +48,22 @@ def test_csm1_coarse():
     assert r["uy_mm"] == pytest.approx(-66.10, rel=0.015)
 
 
+def test_newton_recovers_from_a_wild_warm_start():
+    """A warm start far from the solution (what an early quasi-Newton iterate leaves behind in
+    implicit coupling) must not stop the SVK solve: the solver falls back to d_n (then damped
+    Newton) and lands on the same CSM1 equilibrium as the clean solve, to Newton tolerance."""
+    clean = bm.flag_solver(20, 2, dynamic=False)
+    clean.gravity.value = np.array([0.0, -bm.FLAG["g"]])
+    clean.solve()
+    ref = clean.u.x.array.copy()
+    s = bm.flag_solver(20, 2, dynamic=False)
+    s.gravity.value = np.array([0.0, -bm.FLAG["g"]])
+    rng = np.random.default_rng(3)
+    s.u.x.array[:] = 0.5 * rng.standard_normal(s.u.x.array.size)   # 0.5 m noise on a 0.35 m flag
+    s.solve()
+    assert np.max(np.abs(s.u.x.array - ref)) < 1e-8 * np.max(np.abs(ref))
+
+
 @pytest.mark.parametrize("model", ["linear", "svk"])
 def test_save_restore_bit_identical(model):
     p = FenicsxWallParticipant.from_config(dict(FLAP, model=model))

@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 from cases import runner
@@ -25,49 +26,87 @@ REF = REFERENCE["FSI3"]
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--level", type=float, default=2.0)
+    ap.add_argument("--level", type=float, default=1.0)
     ap.add_argument("--dt", type=float, default=1e-3)
-    ap.add_argument("--end", type=float, default=8.0)
+    ap.add_argument("--end", type=float, default=7.0)
     ap.add_argument("--analyse", type=float, default=1.0, help="seconds at the end analysed")
+    ap.add_argument("--out", default="build/runs/fsi3", help="run directory")
+    ap.add_argument("--analyse-only", action="store_true",
+                    help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
     args = ap.parse_args(argv)
-    out = "build/runs/fsi3"
+    out = Path(args.out)
     dt = args.dt
-    case = runner.load(HERE / "fsi1.toml", {
-        "title": "Turek-Hron FSI3",
-        "run": {"end_time": args.end, "dt": dt, "output_dir": out, "write_interval": 1000},
-        "coupling": {"max_iterations": 50},
-        "participants": {
-            "fluid": {"work_dir": f"{out}/fluid", "dt": dt,
-                      "generator_params": {"variant": "FSI3", "level": args.level}},
-            "solid": {"dt": dt, "materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}}}}})
-    loads = []
-    res = runner.run(case, observers=[lambda r: loads.append(Loads(r)) or loads[-1]])
-    t, drag, lift = np.array(loads[0].rows).T
-    a = runner.read_csv(Path(out) / "watch_A.csv")
-    series = {"time": t, "ux_mm": a["A_x"] * 1e3, "uy_mm": a["A_y"] * 1e3, "drag": drag, "lift": lift}
-    t_from = args.end - args.analyse
-    result = {}
-    rows = []
+    failure = None
+    if not args.analyse_only:
+        case = runner.load(HERE / "fsi1.toml", {
+            "title": "Turek-Hron FSI3",
+            "run": {"end_time": args.end, "dt": dt, "output_dir": str(out), "write_interval": 1000},
+            "coupling": {"max_iterations": 50},
+            "participants": {
+                "fluid": {"work_dir": f"{out}/fluid", "dt": dt,
+                          "generator_params": {"variant": "FSI3", "level": args.level}},
+                "solid": {"dt": dt, "materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}}}}})
+        loads = []
+        try:
+            runner.run(case, observers=[lambda r: loads.append(Loads(r, out / "loads.csv")) or loads[-1]])
+        except Exception as err:          # keep and analyse what was computed up to the stop
+            failure = f"{type(err).__name__}: {err}"
+            print(f"the run stopped: {failure}", file=sys.stderr)
+        finally:
+            if loads:
+                loads[0].flush()
+    return analyse(out, args, failure)
+
+
+def analyse(out: Path, args, failure: str | None) -> int:
+    """Statistics, table, build/bench/fsi3.json and fsi3.csv from the run directory's files
+    (watch_A.csv, loads.csv, history.h5): the same path for a finished and a stopped run."""
+    ld = np.genfromtxt(out / "loads.csv", delimiter=",", names=True)
+    a = runner.read_csv(out / "watch_A.csv")
+    n = min(len(ld["time"]), len(a["time"]))
+    t = ld["time"][:n]
+    series = {"time": t, "ux_mm": a["A_x"][:n] * 1e3, "uy_mm": a["A_y"][:n] * 1e3,
+              "drag": ld["drag"][:n], "lift": ld["lift"][:n]}
+    with h5py.File(out / "history.h5", "r") as h:
+        w = h["windows"]
+        iters = w["iterations"][:]
+        wall = float(w["wall_time"][:].sum())
+        split = {k: float(w[f"participant_time/{k}"][:].sum()) for k in w["participant_time"]}
+        split.update(coupler=float(w["coupler_time"][:].sum()), mapping=float(w["mapping_time"][:].sum()),
+                     acceleration=float(w["acceleration_time"][:].sum()))
+        if failure is None and "warnings" in h:
+            failure = "; ".join(x.decode() if isinstance(x, bytes) else str(x) for x in h["warnings"][:]) or None
+    t_end = float(t[-1])
+    t_from = t_end - args.analyse
+    result, rows = {}, []
     for k in ("ux_mm", "uy_mm", "drag", "lift"):
         s = stats(t, series[k], t_from)
         ref_mean, ref_amp, ref_f = REF[k]
         s["reference"] = {"mean": ref_mean, "amplitude": ref_amp, "frequency": ref_f}
         if s["frequency"] is not None:
+            s["err_mean"] = abs(s["mean"] - ref_mean) / max(abs(ref_mean), 1e-300)
             s["err_amplitude"] = abs(s["amplitude"] - ref_amp) / ref_amp
             s["err_frequency"] = abs(s["frequency"] - ref_f) / ref_f
         result[k] = s
         rows.append({"quantity": k, "mean": s["mean"], "amplitude": s["amplitude"], "frequency": s["frequency"],
                      "ref": f"{ref_mean} +- {ref_amp} [{ref_f}]", "err_amp": s.get("err_amplitude"),
                      "err_freq": s.get("err_frequency")})
+    # is the analysed span periodic already? the same statistics over the span before it
+    before = t < t_from
+    prev = stats(t[before], series["uy_mm"][before], t_from - args.analyse)
     runner.print_table(rows, ["quantity", "mean", "amplitude", "frequency", "ref", "err_amp", "err_freq"])
-    print(f"level {args.level:g} ({cells(Path(out) / 'fluid')} cells), dt {dt:g}: "
-          f"{res.iters_mean:.2f} iterations per window (max {res.iters_max}), wall {res.wall_s:.0f} s")
+    ncell = cells(out / "fluid")
+    print(f"level {args.level:g} ({ncell} cells), dt {args.dt:g}, t = {t_end:.3f} s of {args.end:g}: "
+          f"{iters.mean():.2f} iterations per window (max {iters.max()}), wall {wall:.0f} s"
+          + (f"; STOPPED: {failure}" if failure else ""))
     runner.write_csv("fsi3", series)
-    p = runner.write_json("fsi3", {**result, "level": args.level, "dt": dt, "end_time": args.end,
-                                   "cells": cells(Path(out) / "fluid"), "iters_mean": res.iters_mean,
-                                   "iters_max": res.iters_max, "wall_s": res.wall_s, "time_split_s": res.times})
+    p = runner.write_json("fsi3", {
+        **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
+        "analysed_from": t_from, "failure": failure, "cells": ncell,
+        "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
+        "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
     print(f"wrote {p}, {runner.BENCH / 'fsi3.csv'}")
-    return 0
+    return 0 if failure is None else 1
 
 
 if __name__ == "__main__":

@@ -18,14 +18,14 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
 .PHONY: help setup test test-fast run check-fluid check-coupler check-solid check-mesh-motion clean \
         bench-flap bench-fsi1 bench-fsi3 bench-tube stress-flap bench-valve2d bench-valve3d \
-        bench-arch bench-arch-coarse
+        bench-arch bench-arch-coarse bench-arch-pulsatile
 
 help:
 	@echo "make setup        install apt packages, OpenFOAM v1912 headers, the adapter, the venv"
 	@echo "make run          the main job: default case end to end, with a plot"
 	@echo "make test         the test suite (what CI runs)"
 	@echo "make check-fluid | check-coupler | check-solid | check-mesh-motion"
-	@echo "make bench-flap | bench-fsi1 | bench-fsi3 | bench-tube | stress-flap | bench-valve2d | bench-valve3d | bench-arch | bench-arch-coarse"
+	@echo "make bench-flap | bench-fsi1 | bench-fsi3 | bench-tube | stress-flap | bench-valve2d | bench-valve3d | bench-arch | bench-arch-coarse | bench-arch-pulsatile"
 
 MOTION_LIB := $(if $(wildcard mesh_motion/openfoam/Make/files),$(B)/lib/libfsiMeshMotion.so)
 
@@ -100,6 +100,11 @@ bench-arch: setup
 
 bench-arch-coarse: setup
 	$(PY) -m cases.aortic_arch.bench --coarse
+
+# coarse pulsatile runs (about 1 h), merged into build/bench/arch_coarse.json
+ARCH_PULSATILE := pulsatile_Re4000_3layer pulsatile_Re4000_1layer pcompare_Re4000_3layer_explicit pcompare_Re4000_3layer_aitken
+bench-arch-pulsatile: setup
+	$(PY) -m cases.aortic_arch.bench --coarse --merge --pulsatile --only $(ARCH_PULSATILE)
 
 clean:
 	rm -rf $(B)/checks $(B)/bench $(B)/runs

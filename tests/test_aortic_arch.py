@@ -196,3 +196,33 @@ def test_waveform_phases_and_scaling():
     tt, uu = rows[:-1, 0], rows[:-1, 1]
     for c in (1, 2):
         assert np.interp(c + ph["t2"], tt, uu) == pytest.approx(U, rel=1e-12)
+
+
+def test_pulsatile_compare_on_hand_made_series():
+    """bench.pulsatile_compare on made-up series (no solver): a loose run whose largest
+    displacement doubles every window from window 3 is flagged at the first window above twice
+    the implicit one, with growth 2.0; the pressure distance is relative to the implicit peak;
+    per-cycle means use the windows (c, c + 1]."""
+    from cases.aortic_arch import bench
+
+    dt, n = 0.25, 8                               # two "cycles" of 4 windows
+    t = [dt * (i + 1) for i in range(n)]
+    u = [1.0] * n
+    p = [10.0, -5.0, 2.0, 0.0] * 2
+
+    def run(coupling, uu, pp, it):
+        return {"coupling": coupling, "dt": dt, "status": "ok", "windows": len(uu), "end": 2.0, "iters_mean": float(np.mean(it)),
+                "iters_max": max(it), "wall_s": 8.0, "loop_s": 8.0, "time_split_s": {},
+                "series": {"t": t[:len(uu)], "u_max": uu, "p_asc": pp, "iterations": it}}
+
+    loose_u = [1.0, 1.0, 4.0, 8.0, 16.0, 32.0]
+    runs = {"pulsatile_Re4000_3layer": run("iqn-ils", u, p, [4, 5, 4, 5, 4, 4, 4, 4]),
+            "pcompare_Re4000_3layer_explicit": run("explicit", loose_u, [10.0, -5.0, 3.0, 0.0, 0.0, 0.0], [1] * 6)}
+    out = bench.pulsatile_compare(runs)["pcompare_Re4000_3layer_explicit"]
+    assert out["first_window_over_2x_iqn"] == 3 and out["t_first_over_2x_iqn"] == pytest.approx(0.75)
+    assert out["growth_per_window_last3"] == pytest.approx([2.0, 2.0, 2.0])
+    assert out["diff_p_asc_vs_iqn_over_peak"][2] == pytest.approx(0.1)
+    assert out["status"].startswith("diverging")
+    assert out["per_cycle"]["1"]["iters_mean_iqn"] == pytest.approx(4.5)
+    assert out["per_cycle"]["2"]["windows"] == 2 and out["per_cycle"]["2"]["rel_diff_u_max_max"] == pytest.approx(31.0)
+    assert out["ref_wall_s_pro_rata"] == pytest.approx(6.0)

@@ -232,44 +232,64 @@ def findings(runs: dict[str, dict], compare: dict) -> list[dict]:
               "criterion": "max over alpha of |mean stress| (greater curvature) higher at Re 4000, for tt, ss, rr, rs and both walls",
               "measured": nums, "verdict": _v(ok)})
 
-    # 2. one layer: sigma_tt decreases with radius (the seed: "a decreasing trend")
-    nums, ok = {}, None
-    for key in ("steady_Re4000_1layer", "steady_Re1350_1layer"):
-        if key in prof:
-            ok = True
-            r = np.asarray(prof[key]["r"])
-            for a in post.ALPHAS_PROFILE:
-                tt = np.asarray(prof[key][f"{a:g}"]["tt"])
-                slope = float(np.polyfit(r, tt, 1)[0])
-                nums[f"{key}_alpha{a:g}"] = {"tt_inner_Pa": float(tt[0]), "tt_outer_Pa": float(tt[-1]),
-                                             "fit_slope_Pa_per_mm": slope * 1e-3,
-                                             "strictly_decreasing": bool(np.all(np.diff(tt) < 0))}
-                ok = ok and slope < 0 and tt[-1] < tt[0]
+    # 2. one layer: sigma_tt decreases with radius (the seed: "a decreasing trend", its Fig. 5 at t1)
+    # measured on the pulsatile one-layer run at t1 (the seed's instant) and t4 when it is there,
+    # and on the steady runs; the verdict is taken at t1, or on the steady runs without it
+    nums, ok, oks = {}, None, {}
+    sources = [("pulsatile_Re4000_1layer", "t1"), ("pulsatile_Re4000_1layer", "t4"),
+               ("steady_Re4000_1layer", "end"), ("steady_Re1350_1layer", "end")]
+    for key, inst in sources:
+        pr = _profiles(runs, key, inst)
+        if pr is None:
+            continue
+        o = True
+        r = np.asarray(pr["r"])
+        for a in post.ALPHAS_PROFILE:
+            tt = np.asarray(pr[f"{a:g}"]["tt"])
+            slope = float(np.polyfit(r, tt, 1)[0])
+            tag = f"{key}_alpha{a:g}" if inst == "end" else f"{key}_{inst}_alpha{a:g}"
+            nums[tag] = {"tt_inner_Pa": float(tt[0]), "tt_outer_Pa": float(tt[-1]),
+                         "fit_slope_Pa_per_mm": slope * 1e-3,
+                         "strictly_decreasing": bool(np.all(np.diff(tt) < 0))}
+            o = o and slope < 0 and tt[-1] < tt[0]
+        oks[f"{key}:{inst}"] = o
+    basis = [k for k in oks if k.endswith(":t1")] or [k for k in oks if k.startswith("steady")]
+    if basis:
+        ok = all(oks[k] for k in basis)
     F.append({"claim": "2. in the one-layer wall the circumferential stress decreases with radius through the wall",
-              "criterion": "a decreasing trend (the seed's words): negative least-squares slope of sigma_tt(r) and sigma_tt(outer) < sigma_tt(inner), at all four alphas (steady runs in place of t1)",
-              "measured": nums, "verdict": _v(ok),
-              "note": "the Lame part of the hoop stress falls by exactly p across the wall; on the greater curvature the arch's bending (the outlet is free laterally) adds a through-wall gradient of the other sign that is larger than p here"})
+              "criterion": "a decreasing trend (the seed's words, its Fig. 5 at t1): negative least-squares slope of sigma_tt(r) and sigma_tt(outer) < sigma_tt(inner), at all four alphas; verdict at t1 of the pulsatile run, or on the steady runs when that is missing",
+              "measured": nums, "verdict": _v(ok), "verdict_basis": basis,
+              "per_source": {k: _v(v) for k, v in oks.items()},
+              "note": "the Lame part of the hoop stress falls by exactly p across the wall; on the greater curvature the arch's bending (the outlet is free laterally) adds a through-wall gradient of the other sign; where p is large (t1) the Lame part can win"})
 
-    # 3. three layers: media >> intima, adventitia
-    nums, ok, per = {}, None, {}
-    key = "steady_Re4000_3layer" if "steady_Re4000_3layer" in prof else "steady_Re1350_3layer"
-    if key in prof:
-        ok = True
-        p = prof[key]
+    # 3. three layers: media >> intima, adventitia (the seed's Figs. 5-7 at t1; Fig. 8, shear, at t4)
+    nums, ok, per, other = {}, None, {}, {}
+    srcs = [("pulsatile_Re4000_3layer", "t1"), ("steady_Re4000_3layer", "end"), ("steady_Re1350_3layer", "end"),
+            ("pulsatile_Re4000_3layer", "t4")]
+    have = [(k, i) for k, i in srcs if _profiles(runs, k, i) is not None]
+    primary = next(((k, i) for k, i in have if i != "t4"), None)
+    for key, inst in have:
+        p = _profiles(runs, key, inst)
         lay = np.asarray(p["layer"])
-        for c in ("tt", "ss", "rr"):
+        tab, o, pc = {}, True, {}
+        for c in ("tt", "ss", "rr", "rs"):
             for a in post.ALPHAS_PROFILE:
                 v = np.abs(np.asarray(p[f"{a:g}"][c]))
                 m = {n: float(v[lay == t].mean()) for t, n in g.LAYER_NAMES.items()}
                 ratio = m["media"] / max(m["intima"], m["adventitia"])
-                nums[f"{c}_alpha{a:g}"] = {**{f"{n}_mean_abs_Pa": x for n, x in m.items()}, "media_over_max_other": ratio}
-                ok = ok and ratio > 1.5
-                per[c] = per.get(c, True) and ratio > 1.5
+                tab[f"{c}_alpha{a:g}"] = {**{f"{n}_mean_abs_Pa": x for n, x in m.items()}, "media_over_max_other": ratio}
+                if c != "rs":
+                    o = o and ratio > 1.5
+                pc[c] = pc.get(c, True) and ratio > 1.5
+        if (key, inst) == primary:
+            nums, ok, per = {kk: vv for kk, vv in tab.items() if not kk.startswith("rs")}, o, {c: v for c, v in pc.items() if c != "rs"}
+        else:
+            other[f"{key}:{inst}"] = {"measured": tab, "per_component": {c: _v(v) for c, v in pc.items()}}
     F.append({"claim": "3. in the three-layer wall the circumferential, longitudinal and radial stresses are much higher in the media than in intima and adventitia",
-              "criterion": "layer mean of |sigma| in the media > 1.5 x the larger of intima and adventitia, for tt, ss, rr at all four alphas",
-              "run": key, "measured": nums, "verdict": _v(ok),
-              "per_component": {c: _v(v) for c, v in per.items()},
-              "note": "sigma_rr is continuous across bonded layers (traction continuity) and runs from -p at the lumen to 0 outside, so a media peak of the radial stress cannot appear in this model"})
+              "criterion": "layer mean of |sigma| in the media > 1.5 x the larger of intima and adventitia, for tt, ss, rr at all four alphas; at t1 of the pulsatile run (the seed's Figs. 5-7), or steady Re 4000 when that is missing",
+              "run": f"{primary[0]}:{primary[1]}" if primary else None, "measured": nums, "verdict": _v(ok),
+              "per_component": {c: _v(v) for c, v in per.items()}, "other": other,
+              "note": "sigma_rr is continuous across bonded layers (traction continuity) and runs from -p at the lumen to 0 outside, so a media peak of the radial stress cannot appear in this model; 'other' has the same ratios for the other runs and instants, with the shear rs too (the seed's Fig. 8 is at t4)"})
 
     # 4. sigma_tt minor peak mid ascending, then decreasing
     nums, ok = {}, None
@@ -326,9 +346,20 @@ def findings(runs: dict[str, dict], compare: dict) -> list[dict]:
               "note": "" if puls else "the pulsatile run was not part of this bench (bench --pulsatile, or the full bench)"})
     F.append({"claim": "coupling: loose (serial-explicit) against Aitken and IQN-ILS; distance of the loose result from the implicit one",
               "criterion": "iterations per window and wall time over the same windows of the steady Re 1350 three-layer case",
-              "measured": compare, "verdict": "measured",
-              "note": "pulsatile comparison not run; the steady start-up (inflow ramp) is used instead"})
+              "measured": {k: v for k, v in compare.items() if not k.startswith("pcompare")}, "verdict": "measured",
+              "note": "steady start-up (inflow ramp); the pulsatile comparison is the next entry"})
+    pc = {k: v for k, v in compare.items() if k.startswith("pcompare")}
+    F.append({"claim": "coupling, pulsatile: loose (serial-explicit) and Aitken against IQN-ILS on the pulsatile Re 4000 three-layer case",
+              "criterion": "iterations per window and wall time; window by window the distance of the largest wall displacement (relative to the IQN-ILS value) and of the ascending-aorta wall pressure (relative to the IQN-ILS peak |p_asc|) from the IQN-ILS run with the same dt; a loose run is 'diverged' when it stops (exception) or when its largest displacement exceeds 2x the IQN-ILS one and grows",
+              "measured": pc, "verdict": "measured" if pc else "not-measured",
+              "note": "" if pc else "not run (bench --pulsatile)"})
     return F
+
+
+def _profiles(runs: dict, key: str, inst: str):
+    """Through-wall profiles of run ``key`` at instant ``inst`` ('end': the time average), or None."""
+    r = runs.get(key) or {}
+    return ((r.get("samples") or {}).get(inst) or {}).get("profiles")
 
 
 def _v(ok) -> str:
@@ -339,10 +370,12 @@ def _v(ok) -> str:
 def write_tables(runs: dict, tag: str) -> list[Path]:
     runner.BENCH.mkdir(parents=True, exist_ok=True)
     paths = []
+    items = []
     for key, r in runs.items():
-        s = r.get("samples", {}).get("end")
-        if not s:
-            continue
+        for inst, s in (r.get("samples") or {}).items():
+            if s and "along" in s and "profiles" in s:
+                items.append((key if inst == "end" else f"{key}_{inst}", s))
+    for key, s in items:
         p = runner.BENCH / f"arch_{tag}_along_{key}.csv"
         a = s["along"]
         with open(p, "w", newline="") as fh:
@@ -391,29 +424,7 @@ def figures(runs: dict, tag: str) -> list[Path]:
         fig.savefig(p, dpi=110)
         plt.close(fig)
         paths.append(p)
-        key = "4000" if any("Re4000" in k for k in steady) else "1350"
-        for num, c in ((5, "tt"), (6, "ss"), (7, "rr"), (8, "rs")):
-            fig, axs = plt.subplots(1, 4, figsize=(14, 3.8), sharey=True)
-            for ax, al in zip(axs, post.ALPHAS_PROFILE):
-                for k, r in steady.items():
-                    if f"Re{key}" not in k:
-                        continue
-                    pr = r["samples"]["end"]["profiles"]
-                    ax.plot((np.asarray(pr["r"]) - ARCH.R) * 1e3, np.asarray(pr[f"{al:g}"][c]) / 1e3,
-                            "-o" if "3layer" in k else "--s", ms=3, label=r["wall"])
-                for rr in ARCH.radii[1:-1]:
-                    ax.axvline((rr - ARCH.R) * 1e3, color="0.7", lw=0.8)
-                ax.set_title(f"alpha = {al:g} deg")
-                ax.set_xlabel("r - R [mm]")
-                ax.grid(True, alpha=0.3)
-            axs[0].set_ylabel(f"sigma_{c} [kPa]")
-            axs[0].legend(fontsize=8)
-            fig.suptitle(f"Fig. {num} (this framework): {post.SEED_NAMES[c]} stress across the wall, steady Re {key}")
-            fig.tight_layout()
-            p = runner.BENCH / f"arch_{tag}_fig{num}_profile_{c}.png"
-            fig.savefig(p, dpi=110)
-            plt.close(fig)
-            paths.append(p)
+    paths += profile_figures(runs, tag)
     for k, r in runs.items():
         if not (k.startswith("pulsatile") and all(t in r.get("samples", {}) for t in ("t1", "t2", "t3", "t4"))):
             continue
@@ -432,6 +443,53 @@ def figures(runs: dict, tag: str) -> list[Path]:
         fig.suptitle(f"Fig. 4 (this framework): mean stresses of the outer wall along the arch, pulsatile, {r['wall']}, third cycle")
         fig.tight_layout()
         p = runner.BENCH / f"arch_{tag}_fig4_{k}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def profile_figures(runs: dict, tag: str) -> list[Path]:
+    """The seed's Figs. 5-8: through-wall profiles at the four alphas, one vs three layers.
+    With both pulsatile IQN-ILS runs: rows t1 and t4 of the third cycle (the seed shows
+    Figs. 5-7 at t1 and Fig. 8 at t4; both instants are drawn for every component);
+    without them the steady Re 4000 runs (Re 1350 if 4000 is missing) stand in."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    puls = {w: f"pulsatile_Re4000_{w}" for w in ("3layer", "1layer")}
+    if all(_profiles(runs, k, "t1") is not None and _profiles(runs, k, "t4") is not None for k in puls.values()):
+        rows = [(t, [(w, k, t) for w, k in puls.items()]) for t in ("t1", "t4")]
+        what = "pulsatile Re 4000 (peak), third cycle"
+    else:
+        steady = [k for k in runs if k.startswith("steady") and _profiles(runs, k, "end") is not None]
+        key = "4000" if any("Re4000" in k for k in steady) else "1350"
+        sel = [(runs[k]["wall"], k, "end") for k in steady if f"Re{key}" in k]
+        if not sel:
+            return []
+        rows = [("steady", sel)]
+        what = f"steady Re {key} (time average)"
+    names = {"t1": "t1, systolic acceleration", "t4": "t4, end flow", "steady": "steady"}
+    paths = []
+    for num, c in ((5, "tt"), (6, "ss"), (7, "rr"), (8, "rs")):
+        fig, axs = plt.subplots(len(rows), 4, figsize=(14, 3.6 * len(rows)), sharey="row", squeeze=False)
+        for axr, (inst, sel) in zip(axs, rows):
+            for ax, al in zip(axr, post.ALPHAS_PROFILE):
+                for wall, k, i in sel:
+                    pr = _profiles(runs, k, i)
+                    ax.plot((np.asarray(pr["r"]) - ARCH.R) * 1e3, np.asarray(pr[f"{al:g}"][c]) / 1e3,
+                            "-o" if wall == "3layer" else "--s", ms=3, label=wall)
+                for rr in ARCH.radii[1:-1]:
+                    ax.axvline((rr - ARCH.R) * 1e3, color="0.7", lw=0.8)
+                ax.set_title(f"{names[inst]}: alpha = {al:g} deg", fontsize=9)
+                ax.set_xlabel("r - R [mm]")
+                ax.grid(True, alpha=0.3)
+            axr[0].set_ylabel(f"sigma_{c} [kPa]")
+            axr[0].legend(fontsize=8)
+        fig.suptitle(f"Fig. {num} (this framework): {post.SEED_NAMES[c]} stress across the wall, {what}")
+        fig.tight_layout()
+        p = runner.BENCH / f"arch_{tag}_fig{num}_profile_{c}.png"
         fig.savefig(p, dpi=110)
         plt.close(fig)
         paths.append(p)
@@ -490,6 +548,72 @@ def coupling_compare(runs: dict, n_cmp: int) -> dict:
     return compare
 
 
+def pulsatile_compare(runs: dict) -> dict:
+    """The pulsatile coupling comparison: every pcompare_* run (loose, Aitken) against the
+    IQN-ILS pulsatile three-layer run with the same dt. Per window: iterations, the relative
+    distance of u_max, and of p_asc relative to the IQN-ILS peak |p_asc| (p_asc changes sign);
+    per cycle: mean iterations and the largest distances; the growth per window of a loose
+    run; where both have the t1..t4 samples, the largest distance of the along-arch means
+    (relative to the IQN-ILS max |value| at that instant)."""
+    out = {}
+    ref = runs.get("pulsatile_Re4000_3layer")
+    if ref is None:
+        return out
+    rs = ref["series"]
+    for key, r in runs.items():
+        if not key.startswith("pcompare"):
+            continue
+        s_ = r["series"]
+        n = min(len(s_["t"]), len(rs["t"]))
+        item = {"coupling": r["coupling"], "dt": r["dt"], "status": r["status"], "error": r.get("error", ""),
+                "windows": r["windows"], "end": r["end"], "iters_mean": r["iters_mean"], "iters_max": r["iters_max"],
+                "wall_s": r["wall_s"], "loop_s": r["loop_s"], "time_split_s": r.get("time_split_s"),
+                "ref_iters_mean_same_windows": float(np.mean(rs["iterations"][:n])) if n else None,
+                "ref_wall_s_pro_rata": ref["wall_s"] * n / max(ref["windows"], 1)}
+        if abs(r["dt"] - ref["dt"]) > 1e-12 or not n:
+            out[key] = item
+            continue
+        t = np.asarray(s_["t"][:n])
+        a, b = np.asarray(s_["u_max"][:n]), np.asarray(rs["u_max"][:n])
+        pa, pb = np.asarray(s_["p_asc"][:n]), np.asarray(rs["p_asc"][:n])
+        du = np.abs(a - b) / np.maximum(np.abs(b), 1e-300)
+        dp = np.abs(pa - pb) / max(float(np.max(np.abs(rs["p_asc"]))), 1e-300)
+        it = np.asarray(s_["iterations"][:n])
+        item.update({"t": t.tolist(), "iterations": it.tolist(), "u_max": a.tolist(), "u_max_iqn": b.tolist(),
+                     "p_asc": pa.tolist(), "p_asc_iqn": pb.tolist(),
+                     "rel_diff_u_max_vs_iqn": du.tolist(), "diff_p_asc_vs_iqn_over_peak": dp.tolist()})
+        cyc = {}
+        for c in range(int(math.ceil(t[-1] - 1e-9))):
+            m = (t > c + 1e-9) & (t <= c + 1 + 1e-9)
+            if m.any():
+                cyc[str(c + 1)] = {"windows": int(m.sum()), "iters_mean": float(it[m].mean()),
+                                   "iters_mean_iqn": float(np.asarray(rs["iterations"][:n])[m].mean()),
+                                   "rel_diff_u_max_max": float(du[m].max()), "rel_diff_u_max_median": float(np.median(du[m])),
+                                   "diff_p_asc_over_peak_max": float(dp[m].max()),
+                                   "diff_p_asc_over_peak_median": float(np.median(dp[m]))}
+        item["per_cycle"] = cyc
+        if r["coupling"] == "explicit":
+            grow = a[1:] / np.maximum(a[:-1], 1e-300)
+            bad = np.nonzero((du > 1.0) & (np.r_[0.0, grow] > 1.0))[0]
+            item["first_window_over_2x_iqn"] = int(bad[0]) + 1 if len(bad) else None
+            item["t_first_over_2x_iqn"] = float(t[bad[0]]) if len(bad) else None
+            if len(a) >= 4:
+                item["growth_per_window_last3"] = (a[-3:] / np.maximum(a[-4:-1], 1e-300)).tolist()
+            if r["status"] == "ok" and len(bad) and du[-1] > 1.0:
+                item["status"] = "diverging (largest displacement more than twice the implicit one and growing)"
+        inst = {}
+        for k_ in ("t1", "t2", "t3", "t4"):
+            sa, sb = (r.get("samples") or {}).get(k_), (ref.get("samples") or {}).get(k_)
+            if sa and sb and abs(sa["t"] - sb["t"]) < 1e-9:
+                inst[k_] = {c: float(np.max(np.abs(np.asarray(sa["along"][c]) - np.asarray(sb["along"][c])))
+                                 / np.max(np.abs(np.asarray(sb["along"][c])))) for c in ("tt", "ss", "rr", "rs")}
+                inst[k_]["t"] = sa["t"]
+        if inst:
+            item["along_rel_diff_vs_iqn"] = inst
+        out[key] = item
+    return out
+
+
 def resolution_study(paths: list[Path]) -> dict:
     """Mesh dependence of the steady results: for every steady run present in all the given
     arch_<resolution>.json files, the mean wall pressure, the ring-mean dilation and the
@@ -540,7 +664,11 @@ def main(argv=None) -> int:
     ap.add_argument("--coarse", action="store_true", help="CI mesh and short runs (< 20 min)")
     ap.add_argument("--only", nargs="*", default=None, help="run only these runs (names in the table)")
     ap.add_argument("--pulsatile", action="store_true",
-                    help="with --coarse: add the pulsatile run (three cycles of the ADAN56 waveform)")
+                    help="add the pulsatile runs (three cycles of the ADAN56 waveform): three- and one-layer "
+                         "IQN-ILS, and the loose / Aitken comparison (pcompare_*); without it --coarse has none "
+                         "and the medium plan only the three-layer IQN-ILS one")
+    ap.add_argument("--compare-cycles", type=int, default=3,
+                    help="with --pulsatile: cycles of the pulsatile loose / Aitken comparison runs (default 3)")
     ap.add_argument("--merge", action="store_true",
                     help="keep the runs of the saved arch_<resolution>.json that are not rerun")
     ap.add_argument("--refind", type=Path, default=None,
@@ -557,6 +685,8 @@ def main(argv=None) -> int:
         import json
         data = json.loads(args.refind.read_text())
         runs = data["runs"]
+        data["compare"] = {**{k: v for k, v in data["compare"].items() if not k.startswith("pcompare")},
+                           **pulsatile_compare(runs)}
         data["findings"] = findings(runs, data["compare"])
         tag = data["resolution"]
         write_tables(runs, tag)
@@ -584,14 +714,21 @@ def main(argv=None) -> int:
     plan.append(("compare_Re1350_3layer_explicit_dt0.005", 1350.0, "3layer", "explicit", 0.005, 12 * 0.005))
     # the seed's loose coupling at a large step, to the steady state (is it stable there?)
     plan.append(("compare_Re1350_3layer_explicit_dt0.04_long", 1350.0, "3layer", "explicit", 0.04, steady[1350.0][1]))
+    dt_p = 0.01 if args.coarse else 0.005
     if args.pulsatile or not args.coarse:
-        plan.append(("pulsatile_Re4000_3layer", 4000.0, "3layer", "iqn-ils", 0.01 if args.coarse else 0.005, 3.0))
+        plan.append(("pulsatile_Re4000_3layer", 4000.0, "3layer", "iqn-ils", dt_p, 3.0))
+    if args.pulsatile:
+        # one- vs three-layer at t1..t4 (Figs. 5-8), and the coupling comparison on the pulsatile
+        # case: the seed's loose coupling and Aitken against the IQN-ILS run above (same dt)
+        plan.append(("pulsatile_Re4000_1layer", 4000.0, "1layer", "iqn-ils", dt_p, 3.0))
+        plan.append(("pcompare_Re4000_3layer_explicit", 4000.0, "3layer", "explicit", dt_p, float(args.compare_cycles)))
+        plan.append(("pcompare_Re4000_3layer_aitken", 4000.0, "3layer", "aitken", dt_p, float(args.compare_cycles)))
     runs = {}
     for name, Re, wall, cp, dt, end in plan:
         if args.only is not None and name not in args.only:
             continue
         print(f"-- {name}: Re {Re:g}, {wall}, {cp}, dt {dt:g}, to {end:g} s", flush=True)
-        if name.startswith("pulsatile"):
+        if name.startswith(("pulsatile", "pcompare")):
             from .waveform import load_waveform, phases
             ph = phases(*load_waveform())
             last = end - 1.0          # the waveform's period is 1 s: sample in the last cycle
@@ -608,7 +745,7 @@ def main(argv=None) -> int:
         if old.exists():
             import json
             runs = {**json.loads(old.read_text())["runs"], **runs}
-    compare = coupling_compare(runs, n_cmp)
+    compare = {**coupling_compare(runs, n_cmp), **pulsatile_compare(runs)}
 
     table = []
     for key, r in runs.items():

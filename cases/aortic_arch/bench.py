@@ -599,6 +599,12 @@ def pulsatile_compare(runs: dict) -> dict:
             item["t_first_over_2x_iqn"] = float(t[bad[0]]) if len(bad) else None
             if len(a) >= 4:
                 item["growth_per_window_last3"] = (a[-3:] / np.maximum(a[-4:-1], 1e-300)).tolist()
+            # the loose run's error against IQN-ILS, window to window: |p - p_iqn| and |u - u_iqn|
+            ep, eu = np.abs(pa - pb), np.abs(a - b)
+            item["growth_p_asc_diff_per_window"] = (ep[1:] / np.maximum(ep[:-1], 1e-300)).tolist()
+            item["growth_u_max_diff_per_window"] = (eu[1:] / np.maximum(eu[:-1], 1e-300)).tolist()
+            over = np.nonzero(dp > 1.0)[0]
+            item["first_window_p_asc_diff_over_peak"] = int(over[0]) + 1 if len(over) else None
             if r["status"] == "ok" and len(bad) and du[-1] > 1.0:
                 item["status"] = "diverging (largest displacement more than twice the implicit one and growing)"
         inst = {}

@@ -36,7 +36,8 @@ def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood"):
     fm, fft = M.fluid_mesh(h_near, h_far)
     fluid = FluidNS(fm, fft, rho=P.RHO, mu=P.ETA, dt=dt, inlet=None,
                     walls=[P.TAG_WALL], outlet=P.TAG_OUTLET, inlet_traction=P.TAG_INLET,
-                    extra_zero=[(1, P.TAG_SYM)], slip=[(P.TAG_CONTACT, 1e3)],
+                    extra_zero=[(1, P.TAG_SYM)],
+                    normal_zero=[(P.TAG_CONTACT, (-np.sin(P.THETA_C), np.cos(P.THETA_C), 0.0))],
                     backflow_tags=[P.TAG_OUTLET, P.TAG_INLET], pair=pair)
     sm, sft, quads = M.leaflet_mesh(nr, nc, nt)
     leaf = Leaflets(sm, sft, clamped=P.TAG_CLAMP, dt=dt, model="incompressible", G=P.G,
@@ -100,6 +101,82 @@ def contact_penetration(quads, Ev, z) -> float:
     return float(max(0.0, (x[:, :2] @ n).max()))
 
 
+class Leakage:
+    """Flow through the leaflet: the relative velocity (v_f - v_s) . n over the ventricular face
+    gamma^i, sampled at 3 x 3 Gauss points per quad (between and at the control points) on the
+    start-of-step interface (where the step's constraint was enforced), with the deformed face's
+    normal and area. ``abs`` is int |(v_f - v_s).n| dA, ``net`` int (v_f - v_s).n dA (n towards
+    the aorta side; positive: fluid passing through the leaflet downstream), both for 1/6."""
+
+    def __init__(self, quads, leaf, fluid, dt):
+        g = (1 + np.array([-np.sqrt(3 / 5), 0.0, np.sqrt(3 / 5)])) / 2
+        gw = np.array([5, 8, 5]) / 18
+        U, V = np.meshgrid(g, g, indexing="ij")
+        self.uv = np.column_stack([U.ravel(), V.ravel()])
+        self.gw = np.outer(gw, gw).ravel()
+        a, b, c, d = (quads[:, i, None, :] for i in range(4))
+        u, v = self.uv[None, :, 0, None], self.uv[None, :, 1, None]
+        X = (1 - u) * (1 - v) * a + u * (1 - v) * b + u * v * c + (1 - u) * v * d
+        self.nq = len(quads)
+        self.X = X.reshape(-1, 3)
+        sl = PointLocator(leaf.mesh)
+        self.Es = evaluation_matrix(sl, leaf.dofs, self.X, np.ones(len(self.X)))
+        verts = quads.reshape(-1, 3)
+        self.Ev = evaluation_matrix(sl, leaf.dofs, verts, np.ones(len(verts)))
+        self.quads = quads
+        self.fl = PointLocator(fluid.mesh)
+        self.fdofs = ComponentDofs.mixed_velocity(fluid.W, 3)
+        self.leaf, self.fluid, self.dt = leaf, fluid, dt
+
+    def __call__(self, dt=None):
+        dt = dt or self.dt
+        z, zn = self.leaf.z.x.array, self.leaf.z_n.x.array
+        xk = self.X + (self.Es @ zn).reshape(-1, 3)
+        vs = (self.Es @ (z - zn)).reshape(-1, 3) / dt
+        Ef = evaluation_matrix(self.fl, self.fdofs, xk, np.ones(len(xk)))
+        vf = (Ef @ self.fluid.w.x.array).reshape(-1, 3)
+        xq = (self.quads.reshape(-1, 3) + (self.Ev @ zn).reshape(-1, 3)).reshape(self.quads.shape)
+        a, b, c, d = (xq[:, i, None, :] for i in range(4))
+        u, v = self.uv[None, :, 0, None], self.uv[None, :, 1, None]
+        xu = (1 - v) * (b - a) + v * (c - d)      # d x / d u of the bilinear face
+        xv = (1 - u) * (d - a) + u * (c - b)
+        nA = np.cross(xu, xv) * self.gw[None, :, None]   # area-weighted normal
+        nA = nA.reshape(-1, 3)
+        if nA[:, 2].sum() < 0:  # orient towards the aorta (+z for the closed leaflet)
+            nA = -nA
+        fl = np.sum((vf - vs) * nA, axis=1)
+        return dict(abs=float(np.abs(fl).sum()), net=float(fl.sum()))
+
+
+def _phases(rows, area):
+    """Opening / closing summary of the orifice-area history (full valve)."""
+    tt = np.array([r["time"] for r in rows])
+    q = np.array([r["flow_rate_sixth"] for r in rows]) * 6
+    i_max = int(np.argmax(area))
+    a_max = area[i_max]
+    out = dict(t_area_50pct_of_max_opening=None, t_area_50pct_of_max_closing=None,
+               t_area_10pct_of_max_closing=None, t_flow_reversal=None,
+               orifice_area_min_after_max_m2=float(area[i_max:].min()),
+               t_orifice_min_after_max=float(tt[i_max + int(np.argmin(area[i_max:]))]))
+    up = np.nonzero(area[:i_max + 1] >= 0.5 * a_max)[0]
+    if len(up):
+        out["t_area_50pct_of_max_opening"] = float(tt[up[0]])
+    for frac, key in ((0.5, "t_area_50pct_of_max_closing"), (0.1, "t_area_10pct_of_max_closing")):
+        dn = np.nonzero(area[i_max:] <= frac * a_max)[0]
+        if len(dn):
+            out[key] = float(tt[i_max + dn[0]])
+    rev = np.nonzero((q[1:] < 0) & (q[:-1] >= 0))[0]
+    if len(rev):
+        out["t_flow_reversal"] = float(tt[rev[0] + 1])
+    la = np.array([r["leakage_sixth"]["abs"] for r in rows]) * 6
+    ln = np.array([r["leakage_sixth"]["net"] for r in rows]) * 6
+    out["leakage_m3s"] = dict(abs_mean=float(la.mean()), abs_max=float(la.max()),
+                              net_mean=float(ln.mean()), abs_end=float(la[-1]),
+                              net_end=float(ln[-1]),
+                              abs_over_mean_abs_flow=float(la.mean() / max(np.abs(q).mean(), 1e-30)))
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="seed", choices=sorted(P.LEVELS))
@@ -108,12 +185,16 @@ def main(argv=None):
     ap.add_argument("--max-halvings", type=int, default=3,
                     help="step halvings tried when Newton fails (0: stop at the first failure)")
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
+    ap.add_argument("--tag", default="",
+                    help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")
     args = ap.parse_args(argv)
+    name = f"valve3d_{args.tag}" if args.tag else "valve3d"
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
     system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair)
     t_build = time.perf_counter() - t0
     a0 = orifice_area(quads, Ev, leaf.z.x.array)
+    leak = Leakage(quads, leaf, fluid, dt)
     rows = []
     failure = None
     for n in range(1, args.steps + 1):
@@ -126,12 +207,20 @@ def main(argv=None):
             print(f"stopped: {e}", flush=True)
             break
         rows.append(dict(time=t, dp=P.dp(t), orifice_area_sixth=orifice_area(quads, Ev, leaf.z.x.array),
-                         flow_rate_sixth=fluid.flux(P.TAG_OUTLET), newton=info.newton_iterations,
+                         flow_rate_sixth=fluid.flux(P.TAG_OUTLET),
+                         inflow_rate_sixth=-fluid.flux(P.TAG_INLET),
+                         contact_plane_flux_sixth=fluid.flux(P.TAG_CONTACT),
+                         leakage_sixth=leak(system.dt),
+                         newton=info.newton_iterations,
                          contact_penetration=contact_penetration(quads, Ev, leaf.z.x.array),
                          seconds=info.seconds,
                          max_displacement=float(np.abs(leaf.z.x.array * leaf.disp_mask).max())))
         print(f"t={t:.4f} dp={P.dp(t):7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
-              f"Q={rows[-1]['flow_rate_sixth'] * 6e6:8.2f} ml/s newton={info.newton_iterations} "
+              f"Q={rows[-1]['flow_rate_sixth'] * 6e6:8.2f} ml/s "
+              f"Qin={rows[-1]['inflow_rate_sixth'] * 6e6:8.2f} "
+              f"Qc={rows[-1]['contact_plane_flux_sixth'] * 6e6:.1e} "
+              f"leak={rows[-1]['leakage_sixth']['abs'] * 6e6:.2f}/{rows[-1]['leakage_sixth']['net'] * 6e6:.2f} "
+              f"newton={info.newton_iterations} "
               f"{info.seconds:.1f}s dmax={rows[-1]['max_displacement'] * 1e3:.3f}mm "
               f"pen={rows[-1]['contact_penetration'] * 1e3:.3f}mm", flush=True)
     sec = np.array([r["seconds"] for r in rows])
@@ -140,7 +229,8 @@ def main(argv=None):
     res = dict(
         case="1/6 stented aortic valve, seed 000 Table 1, reduced geometry (cases/valve_3d/params.py)",
         level=args.level, fluid_pair=args.pair, per_side=args.per_side,
-        dofs=dict(fluid=fluid.ndofs, leaflet=leaf.ndofs, multipliers=cpl.nrows, total=system.ndofs),
+        dofs=dict(fluid=fluid.ndofs, leaflet=leaf.ndofs, multipliers=cpl.nrows,
+                  contact_plane_constraints=system.nb, total=system.ndofs),
         seed_dofs=dict(fluid=20000, structure=6500, seconds_per_step=35 * 60),
         dt=dt, steps=len(rows), steps_requested=args.steps, failure=failure,
         max_halvings=args.max_halvings,
@@ -151,10 +241,13 @@ def main(argv=None):
         t_orifice_max=float(rows[int(np.argmax(area))]["time"]),
         orifice_area_end_m2=float(area[-1]), valve_area_m2=np.pi * P.R**2,
         max_contact_penetration_m=float(max(r["contact_penetration"] for r in rows)),
+        t_contact_penetration_max=float(rows[int(np.argmax([r["contact_penetration"] for r in rows]))]["time"]),
+        max_contact_plane_flux_m3s=float(max(abs(r["contact_plane_flux_sixth"]) for r in rows) * 6),
+        **_phases(rows, area),
         pressure_curve="p_lv - p_ao = 300 Pa sin(2 pi t / 0.3 s) (params.py)",
         series=rows)
     OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "valve3d.json").write_text(json.dumps(res, indent=1))
+    (OUT / f"{name}.json").write_text(json.dumps(res, indent=1))
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -170,7 +263,7 @@ def main(argv=None):
     for a in ax:
         a.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(OUT / "valve3d.png", dpi=120)
+    fig.savefig(OUT / f"{name}.png", dpi=120)
     print(json.dumps({k: res[k] for k in ("dofs", "seconds_per_step", "newton_iterations_per_step",
                                           "orifice_area_max_m2", "t_orifice_max")}))
 

@@ -61,13 +61,16 @@ class FluidNS:
     (gdim, npts) velocities), ``walls`` (tags with no-slip), ``outlet`` (tag, do-nothing);
     ``extra_zero`` optional list of (sub-index, tag) pairs for component-wise zero velocity
     (symmetry planes normal to an axis); ``slip`` (tag, gamma) pairs: u.n = 0 on an inclined
-    plane by a penalty gamma eta / h; ``backflow_tags``: where the backflow term acts (default:
-    the outlet)."""
+    plane by a penalty gamma eta / h (approximate: the normal flux through the plane is of the
+    order p h / (gamma eta)); ``normal_zero``: (tag, unit normal) pairs of flat planes on which
+    u.n = 0 holds exactly, at every velocity node, through constraint rows ``B`` that the
+    monolithic system appends to its multiplier block (:attr:`B`); ``backflow_tags``: where the
+    backflow term acts (default: the outlet)."""
 
     def __init__(self, mesh, facet_tags, rho: float, mu: float, dt: float, inlet, walls,
                  outlet, viscous: str = "laplacian", backflow: float = 1.0,
                  extra_zero=(), pair: str = "taylor_hood", inlet_traction=None,
-                 slip=(), backflow_tags=None):
+                 slip=(), backflow_tags=None, normal_zero=()):
         self.mesh = mesh
         self.gdim = gdim = mesh.geometry.dim
         cell = mesh.basix_cell()
@@ -152,6 +155,45 @@ class FluidNS:
         self.K = fpetsc.create_matrix(self.J_form)
         self.r = fpetsc.create_vector(W)
         self._u_dofs = np.asarray(self.V_to_W)
+        self.B = self._normal_constraints(normal_zero)
+
+    def _normal_constraints(self, normal_zero) -> sp.csr_matrix:
+        """Rows n . u(x_j) = 0 at every velocity node x_j on the given flat planes (the nodal
+        values of a Lagrange field define its trace, so u.n = 0 holds on the whole plane).
+        Components fixed by a Dirichlet condition are left out of a row; nodes whose every
+        component in the row is fixed (e.g. on a no-slip wall) get no row."""
+        rows, cols, vals = [], [], []
+        fdim = self.mesh.topology.dim - 1
+        gdim = self.gdim
+        nrow = 0
+        fixed = np.zeros(self.ndofs, dtype=bool)
+        fixed[self.bc_dofs] = True
+        for tag, normal in normal_zero:
+            nvec = np.asarray(normal, dtype=float)
+            nvec = nvec / np.linalg.norm(nvec)
+            facets = self.facet_tags.find(tag)
+            comp, xyz = [], []
+            for i in range(gdim):
+                Vi, _ = self.W.sub(0).sub(i).collapse()
+                d = fem.locate_dofs_topological((self.W.sub(0).sub(i), Vi), fdim, facets)
+                order = np.argsort(d[1])
+                comp.append(np.asarray(d[0])[order])
+                xyz.append(Vi.tabulate_dof_coordinates()[np.asarray(d[1])[order]])
+            for i in range(1, gdim):  # the components' nodes must pair up one to one
+                if len(comp[i]) != len(comp[0]) or not np.allclose(xyz[i], xyz[0], atol=1e-12):
+                    raise RuntimeError("normal_zero: component nodes do not coincide")
+            comp = np.array(comp)  # (gdim, nnodes): W indices of component i at node j
+            for j in range(comp.shape[1]):
+                entries = [(comp[i, j], nvec[i]) for i in range(gdim)
+                           if abs(nvec[i]) > 1e-12 and not fixed[comp[i, j]]]
+                if not entries:
+                    continue
+                for c, v in entries:
+                    rows.append(nrow)
+                    cols.append(c)
+                    vals.append(v)
+                nrow += 1
+        return sp.csr_matrix((vals, (rows, cols)), shape=(nrow, self.ndofs))
 
     # -- state ------------------------------------------------------------------------------
     def set_time(self, t: float):

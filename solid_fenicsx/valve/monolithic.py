@@ -18,7 +18,10 @@ and Newton's Jacobian is the block matrix
     [ C_f   -C_s/dt     0     ]
 
 C_f is built at the start of the step from the control-point positions then (the seed's choice,
-which keeps Newton's convergence rate); C_s is constant. Dirichlet dofs have zero increments, so
+which keeps Newton's convergence rate); C_s is constant. If the fluid carries constraint rows
+``fluid.B`` (exact u.n = 0 on flat symmetry/contact planes, ``FluidNS(normal_zero=...)``), they
+are appended below C_f with zero leaflet columns, B u_f = 0, and their multipliers (the normal
+traction that holds the plane) are appended to lambda. Dirichlet dofs have zero increments, so
 their columns of C_f, C_s (and rows of the transposes) are dropped.
 
 Linear solver: ``mumps`` (LU, the default) or ``bcgs_ilu`` (BiCGStab with ILU(k) as in the seed;
@@ -80,12 +83,19 @@ class MonolithicValve:
         self.opts = options or NewtonOptions()
         self.nf = fluid.ndofs
         self.ns = leaflets.ndofs
-        self.nl = coupling.nrows
+        B = getattr(fluid, "B", None)
+        self.nb = 0 if B is None else B.shape[0]
+        self.ncpl = coupling.nrows
+        self.nl = self.ncpl + self.nb
         self.lam = np.zeros(self.nl)
         self.history: list[StepInfo] = []
         self._Df = sp.diags(fluid.free_mask)
         self._Ds = sp.diags(leaflets.free_mask * leaflets.disp_mask)
         self.C_s = (coupling.C_s @ self._Ds).tocsr()
+        self._B = None
+        if self.nb:
+            self._B = (B @ self._Df).tocsr()
+            self.C_s = sp.vstack([self.C_s, sp.csr_matrix((self.nb, self.ns))]).tocsr()
         self.C_f = None
         self.ksp = PETSc.KSP().create(PETSc.COMM_SELF)
         pc = self.ksp.getPC()
@@ -113,6 +123,8 @@ class MonolithicValve:
             self.leaflets.z.x.array[:] += self.dt * self.leaflets.v_n.x.array
         C_f = self.coupling.update(self.leaflets.z_n.x.array)
         self.C_f = (C_f @ self._Df).tocsr()
+        if self.nb:
+            self.C_f = sp.vstack([self.C_f, self._B]).tocsr()
         self.fluid.set_time(t_new)
 
     def residual_and_jacobian(self):
@@ -229,5 +241,12 @@ class MonolithicValve:
         """max_k |v_f(x_k) - v_s(X_k)| at the control points (weights divided out)."""
         uf = self.fluid.w.x.array
         z, zn = self.leaflets.z.x.array, self.leaflets.z_n.x.array
-        g = (self.C_f @ uf - self.C_s @ (z - zn) / self.dt) / np.repeat(self.coupling.w, self.coupling.gdim)
+        g = (self.C_f @ uf - self.C_s @ (z - zn) / self.dt)[:self.ncpl]
+        g = g / np.repeat(self.coupling.w, self.coupling.gdim)
         return float(np.max(np.abs(g))) if len(g) else 0.0
+
+    def normal_constraint_violation(self) -> float:
+        """max |u.n| at the velocity nodes of the ``normal_zero`` planes (0 if there are none)."""
+        if not self.nb:
+            return 0.0
+        return float(np.max(np.abs(self._B @ self.fluid.w.x.array)))

@@ -7,7 +7,10 @@ Writes build/bench/arch.json (and the same as arch_<resolution>.json), the CSV t
 build/bench/arch_<resolution>_{along,profiles}_<run>.csv and the figures
 build/bench/arch_<resolution>_fig{3,5,6,7,8}_*.png, and prints a table with the wall time per
 run. ``--coarse``: the CI mesh (a few thousand cells each side),
-short comparisons; the default: the medium mesh.
+short comparisons; the default: the medium mesh. ``--pulsatile`` adds the pulsatile runs: the
+three- and one-layer walls with IQN-ILS (Figs. 4-8 at t1..t4) and the pulsatile coupling
+comparison (``pcompare_*``: loose and Aitken against IQN-ILS, ``--compare-cycles``); with
+``--merge --only NAME...`` single runs are added to a saved arch_<resolution>.json.
 
 Nothing here is tuned to the seed's claims: every finding is computed from the runs, with the
 criterion stated next to it.

@@ -118,6 +118,7 @@ def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, hi
             parts, data, order=cc.order, criteria=criteria, accelerator=accelerator, predictor=predictor,
             max_iterations=cc.max_iterations, on_max_iterations=cc.on_max_iterations, history=hist,
             progress=progress if case.run.progress else None, write_interval=case.run.write_interval,
+            lead=cc.lead,
         )
         scheme.observers.extend(_observers(case, meshes, parts, out_dir))
     except BaseException as exc:

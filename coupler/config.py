@@ -68,6 +68,7 @@ class CouplingConfig:
     convergence: list[PluginConfig] = field(default_factory=list)
     acceleration: AccelerationConfig | None = None
     predictor: PluginConfig = field(default_factory=lambda: PluginConfig("constant"))
+    lead: list[str] = field(default_factory=list)   # parallel-implicit: solved first in iteration 1
 
     @property
     def implicit(self) -> bool:
@@ -198,7 +199,7 @@ RUN_KEYS = {"end_time", "windows", "dt", "t_start", "output_dir", "history", "wr
 WATCH_KEYS = {"name", "data", "point"}
 COUPLING_KEYS = {
     "scheme", "participants", "max_iterations", "on_max_iterations", "min_iterations",
-    "combine", "convergence", "acceleration", "predictor",
+    "combine", "convergence", "acceleration", "predictor", "lead",
 }
 DATA_KEYS = {"name", "from", "to", "mapping", "constraint", "components"}
 
@@ -347,6 +348,15 @@ def validate(raw: dict, path: Path) -> CaseConfig:
         combine=c.typed("coupling.combine", cr.get("combine", "all"), str, choices=("all", "any")),
         predictor=c.plugin("coupling.predictor", "predictors", cr.get("predictor", "constant")),
     )
+    lead = c.typed("coupling.lead", cr.get("lead", []), list)
+    for j, o in enumerate(lead):
+        if o not in participants:
+            raise c.err(f"coupling.lead[{j}]", f"participant {o!r} is not declared")
+    if lead and not (scheme_cls.parallel and scheme_cls.implicit):
+        raise c.err("coupling.lead", f"only parallel-implicit schemes have a lead (scheme is {scheme!r})")
+    if lead and len(set(lead)) == len(participants):
+        raise c.err("coupling.lead", "at least one participant must follow the lead")
+    coupling.lead = list(dict.fromkeys(lead))
     conv = cr.get("convergence", [])
     if isinstance(conv, dict):
         conv = [conv]
@@ -358,6 +368,8 @@ def validate(raw: dict, path: Path) -> CaseConfig:
             raise c.err(f"{key}.data", "missing required key (the data field this measure watches)")
         if pc.params["data"] not in names:
             raise c.err(f"{key}.data", f"data {pc.params['data']!r} is not exchanged (exchanged: {', '.join(names)})")
+        if pc.params.get("on", "writer") not in ("writer", "reader"):
+            raise c.err(f"{key}.on", f"{pc.params['on']!r}: must be 'writer' or 'reader'")
         coupling.convergence.append(pc)
     if scheme_cls.implicit and not coupling.convergence:
         raise c.err("coupling.convergence", f"scheme {scheme!r} is implicit: give at least one [[coupling.convergence]] measure")

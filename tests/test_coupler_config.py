@@ -78,10 +78,13 @@ def test_valid_case(tmp_path):
         ('type = "iqn-ils"', 'type = "iqn-xyz"', "coupling.acceleration.type", "unknown acceleration type"),
         ('initial_relaxation = 0.02', 'initial_relax = 0.02', "coupling.acceleration.initial_relax", "unknown parameter"),
         ('data = "displacement"', 'data = "force"', "coupling.convergence[0].data", "not exchanged"),
+        ('limit = 1e-6', 'limit = 1e-6\non = "solid"', "coupling.convergence[0].on", "writer"),
         ('scheme = "serial-implicit"', 'scheme = "gauss-seidel"', "coupling.scheme", "unknown schemes type"),
         ('support_radius = "2 mm"', 'radius = 0.002', "data[1].mapping.radius", "unknown parameter"),
         ('support_radius = "2 mm"', 'support_radius = "2 s"', "data[1].mapping.support_radius", "not a length unit"),
         ('end_time = "1 ms"', 'end_time = "1.05 ms"', "run.end_time", "whole number"),
+        ('max_iterations = 20', 'max_iterations = 20\nlead = ["wall"]', "coupling.lead", "only parallel-implicit"),
+        ('max_iterations = 20', 'max_iterations = 20\nlead = ["walls"]', "coupling.lead[0]", "not declared"),
         ('on_max', 'on_max', "", ""),
     ],
 )

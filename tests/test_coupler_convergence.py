@@ -59,3 +59,21 @@ def test_predictors_hand_numbers():
     # fall-backs with fewer past values
     assert create("predictors", "quadratic").predict(past[:2])[0] == 4.0
     assert create("predictors", "linear").predict(past[:1])[0] == 3.0
+
+
+def test_reader_side_measure_ignores_what_the_mapping_discards():
+    """A conservative map that sums two writer points onto one reader point: a residual
+    (+1, -1) that the reader never feels measures 0 on the reader side and 1 (||r|| / ||x~||)
+    on the writer side; a residual the reader feels is measured as mapped."""
+    collapse = lambda v: np.asarray(v).reshape(-1, 2, 1).sum(axis=1)      # 2 writer -> 1 reader point
+    x = np.array([[1.0], [1.0]])
+    writer = Criteria([create("convergence", "relative", data="F", limit=1e-3)])
+    reader = Criteria([create("convergence", "relative", data="F", limit=1e-3, on="reader")])
+    unfelt = np.array([[1.0], [-1.0]])
+    assert not writer.check(1, {"F": unfelt}, {"F": x}, {"F": collapse})
+    assert list(writer.values.values())[0] == pytest.approx(1.0)
+    assert reader.check(1, {"F": unfelt}, {"F": x}, {"F": collapse})
+    assert list(reader.values.values())[0] == 0.0
+    felt = np.array([[0.1], [0.1]])
+    assert not reader.check(2, {"F": felt}, {"F": x}, {"F": collapse})
+    assert list(reader.values.values())[0] == pytest.approx(0.2 / 2.0)

@@ -44,10 +44,11 @@ class Linear(Participant):
         LOG.append((self.name, "accept", window.index))
 
 
-def make(scheme, acc=None, max_iterations=50, policy="error", history=None, limit=1e-10):
+def make(scheme, acc=None, max_iterations=50, policy="error", history=None, limit=1e-10, solid_gain=-2.0,
+         lead=None):
     LOG.clear()
     # fixed point: d = -2 f + 1, f = 3 d + 1  ->  d = -2 (3 d + 1) + 1 -> d = -1/7 (GS gain -6)
-    parts = {"fluid": Linear("fluid", "d", "f", 3.0, 1.0), "solid": Linear("solid", "f", "d", -2.0, 1.0)}
+    parts = {"fluid": Linear("fluid", "d", "f", 3.0, 1.0), "solid": Linear("solid", "f", "d", solid_gain, 1.0)}
     meshes = {k: p.start() for k, p in parts.items()}
     nn = lambda: create("mapping", "nearest-neighbour").build(meshes["fluid"]["m"], meshes["solid"]["m"])
     data = [CoupledData("f", "fluid", "solid", nn(), (3, 1)), CoupledData("d", "solid", "fluid", nn(), (3, 1))]
@@ -61,7 +62,7 @@ def make(scheme, acc=None, max_iterations=50, policy="error", history=None, limi
     LOG.clear()
     return cls(parts, data, order=["fluid", "solid"], criteria=crit, accelerator=wrapper,
                predictor=create("predictors", "constant"), max_iterations=max_iterations,
-               on_max_iterations=policy, history=history)
+               on_max_iterations=policy, history=history, lead=lead)
 
 
 def test_serial_explicit_order():
@@ -188,3 +189,33 @@ def test_parallel_starts_separate_processes_first():
     LOG.clear()
     s.run(1, 0.1)
     assert [e[0] for e in LOG if e[1] == "begin"] == ["fluid", "solid"]
+
+
+def test_parallel_lead_carries_an_insensitive_solid_to_the_fluid_in_one_sweep():
+    """A solid whose output ignores its load (d = 1, the limit of a heavy structure in one
+    window) and a fluid f = 3 d + 1. Plain Jacobi with omega = 1 needs three iterations (the
+    solid's answer reaches the fluid only in the second sweep, and the third confirms it); with
+    the solid as lead, the fluid sees d = 1 already in the first sweep: two iterations, the
+    same fixed point (d = 1, f = 4), and the led field's first residual is exactly zero."""
+    runs = {}
+    for lead in (None, ["solid"]):
+        s = make("parallel-implicit", acc=("constant", {"omega": 1.0}), solid_gain=0.0, lead=lead)
+        s.run(1, 0.1)
+        runs[bool(lead)] = s
+        np.testing.assert_allclose(s.data["d"].value, 1.0)
+        np.testing.assert_allclose(s.data["f"].value, 4.0)
+    assert runs[False].iterations == [3]
+    assert runs[True].iterations == [2]
+    begins = [e[0] for e in LOG if e[1] == "begin" and e[3] == 1]
+    assert begins == ["solid", "fluid"]          # the lead solves first, alone, in iteration 1
+    assert [e[0] for e in LOG if e[1] == "begin" and e[3] == 2] == ["fluid", "solid"]
+
+
+def test_lead_on_a_coupled_pair_reaches_the_same_fixed_point():
+    """With a load-sensitive solid (d = -2 f + 1) the lead is only a better first iterate: the
+    converged window is the fixed point d = -1/7, f = 4/7 with or without it."""
+    for lead in (None, ["solid"]):
+        s = make("parallel-implicit", acc=("iqn-ils", {"initial_relaxation": 0.1}), lead=lead)
+        s.run(3, 0.1)
+        np.testing.assert_allclose(s.data["d"].value, -1.0 / 7.0, atol=1e-9)
+        np.testing.assert_allclose(s.data["f"].value, 4.0 / 7.0, atol=1e-9)

@@ -1,7 +1,10 @@
 """`make bench-flap`: the perpendicular flap, coupled, against its two light scenes, all in one
 run on this machine:
 
-  coupled          case.toml (pimpleFoam + FEniCSx flap, parallel-implicit IQN-ILS)
+  coupled          case.toml (pimpleFoam + FEniCSx flap, parallel-implicit IQN-ILS, the flap
+                   as lead in each window's first iteration)
+  coupled_no_lead  the same without the lead (plain Jacobi sweeps)
+  coupled_serial   the same serial-implicit (Gauss-Seidel), IQN-ILS on the displacement
   fluid_only       rigid.toml (flap rigid: no solid, no mesh motion)
   prescribed       replay.toml (fluid alone replaying the coupled run's recorded interface
                    displacements, one pass per window, no solid)
@@ -42,7 +45,7 @@ def first_peak(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
 # The serial variant: Gauss-Seidel, IQN-ILS on the displacement, convergence measured on what
 # the flap does (its displacement, relative 1e-4). Measured on 1 s: 2.12 iterations per window,
 # tip history within 3e-6 of the parallel scheme with both criteria at 5e-4 (4.1 iterations).
-SERIAL_IQN = {"scheme": "serial-implicit",
+SERIAL_IQN = {"scheme": "serial-implicit", "lead": None,
               "convergence": [{"type": "relative", "data": "Displacement", "limit": 1e-4}],
               "acceleration": runner.Replace({"type": "iqn-ils", "initial_relaxation": 0.1, "reuse": 8,
                                               "filter": "QR2", "filter_limit": 1e-2, "data": ["Displacement"]})}
@@ -57,6 +60,9 @@ def scene(name: str, end: float, level: float, out: str) -> dict:
     if name == "coupled_serial":
         o["coupling"] = SERIAL_IQN
         o["run"]["record"] = []
+    if name == "coupled_no_lead":      # the case file without its lead: plain Jacobi sweeps
+        o["coupling"] = {"lead": None}
+        o["run"]["record"] = []
     return o
 
 
@@ -68,6 +74,7 @@ def main(argv=None) -> int:
 
     res, rows = {}, []
     for name, file, out in (("coupled", "case.toml", "flap_bench_coupled"),
+                            ("coupled_no_lead", "case.toml", "flap_bench_coupled_no_lead"),
                             ("coupled_serial", "case.toml", "flap_bench_coupled_serial"),
                             ("fluid_only", "rigid.toml", "flap_bench_rigid"),
                             ("prescribed", "replay.toml", "flap_bench_replay")):
@@ -88,12 +95,15 @@ def main(argv=None) -> int:
         # ratios of the time-window loops (set-up: meshing, JIT, start-up excluded; in wall_s)
         "coupled_over_fluid_only": c.loop_s / res["fluid_only"].loop_s,
         "coupled_over_prescribed_motion": c.loop_s / res["prescribed"].loop_s,
-        # the same case serial-implicit, IQN-ILS and convergence on the displacement (fewer
-        # iterations: in the Jacobi scheme the force residual lags in components the flap
-        # hardly feels, and the force must converge there because it is an iterated input)
+        # the case file without its lead (plain Jacobi sweeps: the fluid's first iterate is an
+        # extrapolated displacement), and the case serial-implicit with IQN-ILS on the
+        # displacement and convergence measured on the displacement
+        "no_lead_iters_mean": res["coupled_no_lead"].iters_mean,
+        "no_lead_over_prescribed_motion": res["coupled_no_lead"].loop_s / res["prescribed"].loop_s,
+        "no_lead_vs_lead_tip_max_rel_diff": tip_diff("flap_bench_coupled_no_lead"),
         "serial_implicit_iters_mean": res["coupled_serial"].iters_mean,
         "serial_implicit_over_prescribed_motion": res["coupled_serial"].loop_s / res["prescribed"].loop_s,
-        "serial_vs_parallel_tip_max_rel_diff": tip_diff(),
+        "serial_vs_parallel_tip_max_rel_diff": tip_diff("flap_bench_coupled_serial"),
         "wall_s": {k: v.wall_s for k, v in res.items()},
         "loop_s": {k: v.loop_s for k, v in res.items()},
         "time_split_coupled_s": c.times,
@@ -103,6 +113,7 @@ def main(argv=None) -> int:
     print(f"first peak of tip_dx: {peak:.5f} m at t = {peak_t:.3f} s")
     print(f"coupled / fluid only = {out['coupled_over_fluid_only']:.2f}, "
           f"coupled / prescribed motion = {out['coupled_over_prescribed_motion']:.2f} (goal < 3); "
+          f"without the lead: {out['no_lead_over_prescribed_motion']:.2f}; "
           f"serial-implicit: {out['serial_implicit_over_prescribed_motion']:.2f} "
           f"(tip histories differ by {out['serial_vs_parallel_tip_max_rel_diff']:.1e} of the maximum)")
     print("coupled run, where the time goes: " + ", ".join(f"{k} {v:.1f} s" for k, v in c.times.items()))
@@ -113,9 +124,11 @@ def main(argv=None) -> int:
     return 0
 
 
-def tip_diff() -> float:
+def tip_diff(other: str) -> float:
+    """Largest difference of the tip x-history of run ``other`` from the coupled run's, relative
+    to the coupled run's largest |tip_dx|."""
     a = runner.read_csv(Path("build/runs/flap_bench_coupled/watch_tip.csv"))["tip_x"]
-    b = runner.read_csv(Path("build/runs/flap_bench_coupled_serial/watch_tip.csv"))["tip_x"]
+    b = runner.read_csv(Path(f"build/runs/{other}/watch_tip.csv"))["tip_x"]
     return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
 
 

@@ -31,6 +31,8 @@ def main(argv=None) -> int:
     ap.add_argument("--end", type=float, default=7.0)
     ap.add_argument("--analyse", type=float, default=1.0, help="seconds at the end analysed")
     ap.add_argument("--out", default="build/runs/fsi3", help="run directory")
+    ap.add_argument("--rho-inf", type=float, default=0.8,
+                    help="solid: generalised-alpha spectral radius at infinity (1: no numerical damping)")
     ap.add_argument("--analyse-only", action="store_true",
                     help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
     args = ap.parse_args(argv)
@@ -45,7 +47,8 @@ def main(argv=None) -> int:
             "participants": {
                 "fluid": {"work_dir": f"{out}/fluid", "dt": dt,
                           "generator_params": {"variant": "FSI3", "level": args.level}},
-                "solid": {"dt": dt, "materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}}}}})
+                "solid": {"dt": dt, "materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
+                          "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}})
         loads = []
         try:
             runner.run(case, observers=[lambda r: loads.append(Loads(r, out / "loads.csv")) or loads[-1]])

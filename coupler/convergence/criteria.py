@@ -26,11 +26,24 @@ class Criteria:
         for m in self.measures:
             m.new_window()
 
-    def check(self, iteration: int, residuals: dict[str, np.ndarray], outputs: dict[str, np.ndarray]) -> bool:
+    def check(self, iteration: int, residuals: dict[str, np.ndarray], outputs: dict[str, np.ndarray],
+              to_reader=None) -> bool:
+        """``to_reader``: name -> the data's mapping (values on the writer mesh -> values on the
+        reader mesh), needed by measures with ``on = "reader"``."""
         oks = []
         self.values = {}
+        mapped = {}
         for i, m in enumerate(self.measures):
-            v, ok = m.measure(residuals[m.data], outputs[m.data])
+            if m.on == "reader":
+                if to_reader is None or m.data not in to_reader:
+                    raise ValueError(f"measure on {m.data!r} wants the reader's view, but no mapping was given")
+                if m.data not in mapped:
+                    f = to_reader[m.data]
+                    mapped[m.data] = (f(residuals[m.data]), f(outputs[m.data]))
+                r, x = mapped[m.data]
+            else:
+                r, x = residuals[m.data], outputs[m.data]
+            v, ok = m.measure(r, x)
             self.values[f"{m.data}:{type(m).__name__.lower()}:{i}"] = v
             oks.append(ok)
         if not oks:

@@ -81,6 +81,7 @@ class Scheme:
         history=None,
         progress=None,             # callable(str) or None
         write_interval: int = 0,
+        lead: list[str] | None = None,   # parallel-implicit only (see parallel_implicit.py)
     ):
         self.participants = participants
         self.order = list(order or participants)
@@ -95,6 +96,7 @@ class Scheme:
         self.history = history
         self.progress = progress
         self.write_interval = int(write_interval)
+        self.lead = list(lead or [])
         self.iterated = self.iterated_data()
         self.warnings: list[str] = []
         # observers: objects with window(scheme, window) called after every accepted window
@@ -122,6 +124,9 @@ class Scheme:
     # -- one sweep (override) ------------------------------------------------------------------
     def sweep(self, window: Window) -> None:
         raise NotImplementedError
+
+    def lead_sweep(self, window: Window) -> None:
+        """Before the first sweep of a window: nothing (override: parallel-implicit lead)."""
 
     # -- helpers used by sweeps ----------------------------------------------------------------
     def inputs_for(self, pname: str) -> dict[str, np.ndarray]:
@@ -213,6 +218,8 @@ class Scheme:
                 for p in self.order:
                     self._call(p, "restore_state")
             window = Window(n, t_start, dt, iteration=k, write=write, last=last)
+            if k == 1:
+                self.lead_sweep(window)
             x = {name: self.data[name].value.copy() for name in self.iterated}
             self.sweep(window)
             t_c = time.perf_counter()
@@ -223,7 +230,8 @@ class Scheme:
             res_norms = {name: float(np.linalg.norm(r)) for name, r in residuals.items()}
             prev_out = {name: v.copy() for name, v in x_tilde.items()}
             if self.implicit:
-                converged = self.criteria.check(k, residuals, x_tilde) if self.criteria else False
+                converged = self.criteria.check(
+                    k, residuals, x_tilde, {m: d.mapping.map for m, d in self.data.items()}) if self.criteria else False
             self.t_coupler += time.perf_counter() - t_c
             measures = dict(self.criteria.values) if (self.criteria is not None and self.implicit) else {}
             done = (not self.implicit) or converged or k == self.max_iterations

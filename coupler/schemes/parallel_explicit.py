@@ -17,11 +17,16 @@ class ParallelExplicit(Scheme):
         return sep + [p for p in self.order if p not in sep]
 
     def sweep(self, window):
-        inputs = {p: self.inputs_for(p) for p in self.order}
+        self._run_parallel(window, self.order)
+
+    def _run_parallel(self, window, names: list[str]) -> None:
+        """One parallel sweep over ``names`` (all read before any writes)."""
+        inputs = {p: self.inputs_for(p) for p in names}
         for p in self.begin_order():
-            self._call(p, "solve_begin", window, inputs[p])
-        outputs = {p: self._call(p, "solve_end") for p in self.order}
-        for p in self.order:
+            if p in names:
+                self._call(p, "solve_begin", window, inputs[p])
+        outputs = {p: self._call(p, "solve_end") for p in names}
+        for p in names:
             self.store_outputs(p, outputs[p])
 
 

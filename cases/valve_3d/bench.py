@@ -132,6 +132,12 @@ class Leakage:
         dt = dt or self.dt
         z, zn = self.leaf.z.x.array, self.leaf.z_n.x.array
         xk = self.X + (self.Es @ zn).reshape(-1, 3)
+        # sample points of a free edge that has passed the contact plane (the penetration
+        # measured below, a fraction of a mm) are put back onto it: the fluid lives in the wedge
+        nc = np.array([-np.sin(P.THETA_C), np.cos(P.THETA_C), 0.0])
+        out = xk @ nc
+        xk = xk - np.maximum(out, 0.0)[:, None] * nc[None, :]
+        xk[:, 1] = np.maximum(xk[:, 1], 0.0)
         vs = (self.Es @ (z - zn)).reshape(-1, 3) / dt
         Ef = evaluation_matrix(self.fl, self.fdofs, xk, np.ones(len(xk)))
         vf = (Ef @ self.fluid.w.x.array).reshape(-1, 3)
@@ -185,10 +191,13 @@ def main(argv=None):
     ap.add_argument("--max-halvings", type=int, default=3,
                     help="step halvings tried when Newton fails (0: stop at the first failure)")
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
+    ap.add_argument("--pressure", default="sine", choices=sorted(P.PRESSURES),
+                    help="p_lv - p_ao curve (params.py): the sine stand-in or the seed-shaped one")
     ap.add_argument("--tag", default="",
                     help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")
     args = ap.parse_args(argv)
     name = f"valve3d_{args.tag}" if args.tag else "valve3d"
+    dpf = P.PRESSURES[args.pressure]
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
     system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair)
@@ -199,14 +208,14 @@ def main(argv=None):
     failure = None
     for n in range(1, args.steps + 1):
         t = n * dt
-        fluid.p_in.value = P.dp(t)  # (substeps, if any, see the end-of-step pressure)
+        fluid.p_in.value = dpf(t)  # (substeps, if any, see the end-of-step pressure)
         try:
             info = system.step_adaptive(t, t - dt, max_halvings=args.max_halvings)
         except RuntimeError as e:  # recorded, not hidden: the json says where the run stopped
             failure = dict(t=t, error=str(e))
             print(f"stopped: {e}", flush=True)
             break
-        rows.append(dict(time=t, dp=P.dp(t), orifice_area_sixth=orifice_area(quads, Ev, leaf.z.x.array),
+        rows.append(dict(time=t, dp=dpf(t), orifice_area_sixth=orifice_area(quads, Ev, leaf.z.x.array),
                          flow_rate_sixth=fluid.flux(P.TAG_OUTLET),
                          inflow_rate_sixth=-fluid.flux(P.TAG_INLET),
                          contact_plane_flux_sixth=fluid.flux(P.TAG_CONTACT),
@@ -215,7 +224,7 @@ def main(argv=None):
                          contact_penetration=contact_penetration(quads, Ev, leaf.z.x.array),
                          seconds=info.seconds,
                          max_displacement=float(np.abs(leaf.z.x.array * leaf.disp_mask).max())))
-        print(f"t={t:.4f} dp={P.dp(t):7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
+        print(f"t={t:.4f} dp={dpf(t):7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
               f"Q={rows[-1]['flow_rate_sixth'] * 6e6:8.2f} ml/s "
               f"Qin={rows[-1]['inflow_rate_sixth'] * 6e6:8.2f} "
               f"Qc={rows[-1]['contact_plane_flux_sixth'] * 6e6:.1e} "
@@ -244,7 +253,7 @@ def main(argv=None):
         t_contact_penetration_max=float(rows[int(np.argmax([r["contact_penetration"] for r in rows]))]["time"]),
         max_contact_plane_flux_m3s=float(max(abs(r["contact_plane_flux_sixth"]) for r in rows) * 6),
         **_phases(rows, area),
-        pressure_curve="p_lv - p_ao = 300 Pa sin(2 pi t / 0.3 s) (params.py)",
+        pressure=args.pressure, pressure_curve=P.PRESSURE_TEXT[args.pressure],
         series=rows)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / f"{name}.json").write_text(json.dumps(res, indent=1))

@@ -55,6 +55,45 @@ def z_mid(rho, theta):
     return H_C - (H_C - z_attach(theta)) * rho / R
 
 
+# The seed's pressure curves (Fig. 6) are plotted, not tabulated. ``dp_seed`` is a smooth
+# stand-in built from what the text states (section 4): peak flow (V = 0.3 m/s, Re 900) at
+# t = 0.065 s, complete opening at 0.0875 s, onset of flow reversal tau ~ 0.12 s after the peak
+# flow (t ~ 0.185 s), then a reversed gradient that closes the valve quickly with a little
+# backflow (Fig. 7(f), Fig. 8 frames at the end of systole). For a flow dominated by inertia
+# (the conduits are long) the flow peaks where p_lv - p_ao changes sign and stops where the
+# impulse of the decelerating lobe equals that of the accelerating one, hence three pieces:
+#   0 < t < T_PEAK:      +DP_ACC sin(pi t / T_PEAK)                      (acceleration)
+#   T_PEAK < t < T_REV:  -DP_DEC sin(pi (t - T_PEAK) / (T_REV - T_PEAK))  (deceleration)
+#   T_REV < t < T_SYS:   -DP_CLOSE (1 - cos(pi (t - T_REV) / (T_SYS - T_REV))) / 2  (closing)
+# DP_DEC = DP_ACC T_PEAK / (T_REV - T_PEAK) (equal impulses). DP_ACC = 500 Pa is scaled from
+# the sine run (flow per unit pressure impulse ~6.6 ml/s per Pa s at the seed level) so that the
+# peak flow is about V = 0.3 m/s over the valve area. DP_CLOSE = 400 Pa (about 3 mmHg) is a
+# choice, not a seed value. Only the difference p_lv - p_ao is applied: with a rigid root and
+# incompressible fluid and leaflet a uniform pressure level changes nothing.
+T_PEAK = 0.065
+T_REV = 0.185
+DP_ACC = 500.0
+DP_DEC = DP_ACC * T_PEAK / (T_REV - T_PEAK)
+DP_CLOSE = 400.0
+
+
+def dp_seed(t: float) -> float:
+    """p_lv - p_ao [Pa], the stand-in for the seed's Fig. 6 curves (see above)."""
+    if t <= T_PEAK:
+        return DP_ACC * np.sin(np.pi * t / T_PEAK)
+    if t <= T_REV:
+        return -DP_DEC * np.sin(np.pi * (t - T_PEAK) / (T_REV - T_PEAK))
+    s = min(1.0, (t - T_REV) / (T_SYS - T_REV))
+    return -DP_CLOSE * 0.5 * (1.0 - np.cos(np.pi * s))
+
+
+PRESSURES = {"sine": dp, "seed": dp_seed}
+PRESSURE_TEXT = {
+    "sine": "p_lv - p_ao = 300 Pa sin(2 pi t / 0.3 s) (params.py)",
+    "seed": "p_lv - p_ao = dp_seed(t): accelerating / decelerating / closing lobes built from the "
+            "seed's stated times (params.py), not digitised from its Fig. 6",
+}
+
 LEVELS = {
     # name: (fluid h near valve, far; leaflet cells radial, circumferential, through thickness)
     "seed": (0.0017, 0.0035, 8, 9, 1),

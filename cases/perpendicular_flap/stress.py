@@ -21,10 +21,10 @@ from coupler.schemes.base import CouplingError
 
 HERE = Path(__file__).resolve().parent
 SCHEMES = {
-    "serial-explicit": {"scheme": "serial-explicit", "acceleration": None},
-    "aitken": {"scheme": "serial-implicit",
+    "serial-explicit": {"scheme": "serial-explicit", "acceleration": None, "lead": None},
+    "aitken": {"scheme": "serial-implicit", "lead": None,
                "acceleration": runner.Replace({"type": "aitken", "initial_relaxation": 0.1})},
-    "iqn-ils": {"scheme": "parallel-implicit"},
+    "iqn-ils": {"scheme": "parallel-implicit"},          # the case file's: IQN-ILS, flap as lead
 }
 QUALITY = {"min_volume_ratio": 0.05, "max_non_orthogonality": 85.0}
 

@@ -33,6 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="build/runs/fsi3", help="run directory")
     ap.add_argument("--rho-inf", type=float, default=0.8,
                     help="solid: generalised-alpha spectral radius at infinity (1: no numerical damping)")
+    ap.add_argument("--name", default="fsi3", help="output names: build/bench/<name>.json and <name>.csv")
     ap.add_argument("--analyse-only", action="store_true",
                     help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
     args = ap.parse_args(argv)
@@ -102,13 +103,13 @@ def analyse(out: Path, args, failure: str | None) -> int:
     print(f"level {args.level:g} ({ncell} cells), dt {args.dt:g}, t = {t_end:.3f} s of {args.end:g}: "
           f"{iters.mean():.2f} iterations per window (max {iters.max()}), wall {wall:.0f} s"
           + (f"; STOPPED: {failure}" if failure else ""))
-    runner.write_csv("fsi3", series)
-    p = runner.write_json("fsi3", {
+    runner.write_csv(args.name, series)
+    p = runner.write_json(args.name, {
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
-        "analysed_from": t_from, "failure": failure, "cells": ncell,
+        "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
-    print(f"wrote {p}, {runner.BENCH / 'fsi3.csv'}")
+    print(f"wrote {p}, {runner.BENCH / (args.name + '.csv')}")
     return 0 if failure is None else 1
 
 

@@ -74,6 +74,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
     with h5py.File(out / "history.h5", "r") as h:
         w = h["windows"]
         iters = w["iterations"][:]
+        scheme, accel = str(h.attrs.get("scheme", "?")), str(h.attrs.get("accelerator", "?"))
         wall = float(w["wall_time"][:].sum())
         split = {k: float(w[f"participant_time/{k}"][:].sum()) for k in w["participant_time"]}
         split.update(coupler=float(w["coupler_time"][:].sum()), mapping=float(w["mapping_time"][:].sum()),
@@ -100,13 +101,14 @@ def analyse(out: Path, args, failure: str | None) -> int:
     prev = stats(t[before], series["uy_mm"][before], t_from - args.analyse)
     runner.print_table(rows, ["quantity", "mean", "amplitude", "frequency", "ref", "err_amp", "err_freq"])
     ncell = cells(out / "fluid")
-    print(f"level {args.level:g} ({ncell} cells), dt {args.dt:g}, t = {t_end:.3f} s of {args.end:g}: "
+    print(f"level {args.level:g} ({ncell} cells), dt {args.dt:g}, {scheme} {accel}, t = {t_end:.3f} s of {args.end:g}: "
           f"{iters.mean():.2f} iterations per window (max {iters.max()}), wall {wall:.0f} s"
           + (f"; STOPPED: {failure}" if failure else ""))
     runner.write_csv(args.name, series)
     p = runner.write_json(args.name, {
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
         "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
+        "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
     print(f"wrote {p}, {runner.BENCH / (args.name + '.csv')}")

@@ -111,8 +111,31 @@ def analyse(out: Path, args, failure: str | None) -> int:
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
-    print(f"wrote {p}, {runner.BENCH / (args.name + '.csv')}")
+    plot(series, t_from, runner.BENCH / f"{args.name}.png", f"Turek-Hron FSI3, level {args.level:g} ({ncell} cells)")
+    print(f"wrote {p}, {runner.BENCH / (args.name + '.csv')}, {runner.BENCH / (args.name + '.png')}")
     return 0 if failure is None else 1
+
+
+def plot(series: dict, t_from: float, path: Path, title: str) -> None:
+    """uy(A) and lift over the whole run, the analysed span shaded, the reference band dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    for ax, key, label in ((axes[0], "uy_mm", "uy(A) [mm]"), (axes[1], "lift", "lift [N/m]")):
+        mean, amp, _ = REF[key]
+        ax.plot(series["time"], series[key], lw=0.6)
+        for y in (mean - amp, mean + amp):
+            ax.axhline(y, color="k", ls="--", lw=0.7)
+        ax.axvspan(t_from, series["time"][-1], color="0.9")
+        ax.set_ylabel(label)
+    axes[0].set_title(title + ": reference mean +- amplitude dashed, analysed span shaded")
+    axes[1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -101,7 +101,7 @@ bench-arch: setup
 bench-arch-coarse: setup
 	$(PY) -m cases.aortic_arch.bench --coarse
 
-# coarse pulsatile runs (about 1 h), merged into build/bench/arch_coarse.json
+# coarse pulsatile runs (25-45 min, depending on the load), merged into build/bench/arch_coarse.json
 ARCH_PULSATILE := pulsatile_Re4000_3layer pulsatile_Re4000_1layer pcompare_Re4000_3layer_explicit pcompare_Re4000_3layer_aitken
 bench-arch-pulsatile: setup
 	$(PY) -m cases.aortic_arch.bench --coarse --merge --pulsatile --only $(ARCH_PULSATILE)

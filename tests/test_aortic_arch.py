@@ -74,6 +74,34 @@ def test_wall_mesh_layers_tags_and_volumes(tmp_path):
         assert np.allclose(ARCH.distance_to_centreline(x[geo]), rad, rtol=0, atol=1e-9)
 
 
+def test_sampler_finds_the_layer_of_every_point(tmp_path):
+    """StressSampler.cells_of: every along-arch Gauss point and every profile point lies in a
+    cell of its own layer (cell tag). compute_colliding_cells alone (convex hull of the curved
+    cell's nodes) gave the neighbour in the other layer for 40 of the 333 along-arch points."""
+    from types import SimpleNamespace
+
+    from dolfinx import geometry
+    from solid_fenicsx.meshes import gmsh_file_mesh
+
+    w = gmsh_file_mesh(str(g.write_wall_msh(tmp_path / "wall.msh", ARCH, COARSE)), 3)
+    m = w.mesh
+    tag = np.zeros(m.topology.index_map(3).size_local, dtype=int)
+    tag[w.cell_tags.indices] = w.cell_tags.values
+    s = post.StressSampler.__new__(post.StressSampler)
+    s.solver, s.arch, s._geometry = SimpleNamespace(msh=m), ARCH, geometry
+    s._bb, s._cells = geometry.bb_tree(m, 3), {}
+    rg, _ = post.gauss_through_wall(ARCH)
+    alphas = np.arange(0.0, 180.01, 5.0)
+    x = np.concatenate([post.wall_points(ARCH, a, rg) for a in alphas])
+    c = s.cells_of(x)
+    assert np.all(c >= 0)
+    assert np.array_equal(tag[c], np.tile(np.repeat([1, 2, 3], 3), len(alphas)))
+    r, lay = post.profile_radii(ARCH)
+    for a in post.ALPHAS_PROFILE:
+        c = s.cells_of(np.ascontiguousarray(post.wall_points(ARCH, a, r)))
+        assert np.array_equal(tag[c], lay)
+
+
 def test_fluid_mesh_volume_and_patches(tmp_path):
     """The O-grid's polygon of 4 n_q sides: volume = (polygon area / pi R^2) x analytic; the
     arch is swept in straight steps of pi / (2 n_arc), which scales its part by sin(x)/x."""

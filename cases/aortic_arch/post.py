@@ -48,22 +48,47 @@ class StressSampler:
         self.expr = fem.Expression(solver.cauchy3(solver.u_n), T.element.interpolation_points)
         self._geometry = geometry
         self._bb = geometry.bb_tree(msh, msh.topology.dim)
+        self._cells: dict[bytes, np.ndarray] = {}
 
     def update(self) -> None:
         """Stress of the accepted state u_n."""
         self.sigma.interpolate(self.expr)
 
+    def cells_of(self, x: np.ndarray) -> np.ndarray:
+        """The cell that contains each point (-1: none), cached per point set.
+
+        Among the bounding-box candidates, the cell whose pull-back lies inside the reference
+        hexahedron (the least outside, for points on a face). dolfinx's
+        ``compute_colliding_cells`` tests the convex hull of a cell's nodes, which for the
+        curved Q2 cells is not the cell: next to a layer interface on a convex side it can
+        miss the cell that holds the point and return only the neighbour in the other layer
+        (measured: 40 of the 333 along-arch points of the coarse mesh, 5 of the 18 profile
+        points at 67.5 deg on the medium mesh, before this test was added)."""
+        key = x.tobytes()
+        if key in self._cells:
+            return self._cells[key]
+        msh = self.solver.msh
+        cmap, gx, dm = msh.geometry.cmap, msh.geometry.x, msh.geometry.dofmap
+        cand = self._geometry.compute_collisions_points(self._bb, x)
+        out = np.full(len(x), -1, dtype=np.int32)
+        for i in range(len(x)):
+            best = np.inf
+            for c in cand.links(i):
+                X = cmap.pull_back(x[i:i + 1], gx[dm[c]])[0]
+                d = max(float(np.max(-X)), float(np.max(X - 1.0)), 0.0)
+                if d < best - 1e-12:
+                    out[i], best = c, d
+        self._cells[key] = out
+        return out
+
     def tensors(self, x: np.ndarray) -> np.ndarray:
         """(n, 3, 3) Cauchy stress at points x (n, 3); serial (the case runs the wall on one rank)."""
-        geo, msh = self._geometry, self.solver.msh
         x = np.ascontiguousarray(x, dtype=np.float64)
-        cand = geo.compute_collisions_points(self._bb, x)
-        cells = geo.compute_colliding_cells(msh, cand, x)
+        cells = self.cells_of(x)
         out = np.full((len(x), 9), np.nan)
         for i in range(len(x)):
-            c = cells.links(i)
-            if len(c):
-                out[i] = self.sigma.eval(x[i:i + 1], np.array([c[0]], dtype=np.int32)).reshape(-1)
+            if cells[i] >= 0:
+                out[i] = self.sigma.eval(x[i:i + 1], cells[i:i + 1]).reshape(-1)
         s = out.reshape(-1, 3, 3)
         return 0.5 * (s + s.transpose(0, 2, 1))
 

@@ -3,6 +3,10 @@
     python -m cases.valve_3d.bench                 # the seed's size (about 20k fluid dofs)
     python -m cases.valve_3d.bench --level fine    # the finer mesh
     python -m cases.valve_3d.bench --steps 10      # a short run
+    python -m cases.valve_3d.bench --pressure sine --per-side 1 --tag sine_ps1   # the older setup
+
+Defaults: the seed-shaped pressure stand-in (params.dp_seed) and 2 x 2 control points per
+leaflet face.
 
 Writes build/bench/valve3d.json (dofs, seconds_per_step, newton_iterations_per_step, orifice
 area over time, flow rate) and build/bench/valve3d.png (orifice area and flow over systole).
@@ -187,11 +191,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="seed", choices=sorted(P.LEVELS))
     ap.add_argument("--steps", type=int, default=P.STEPS)
-    ap.add_argument("--per-side", type=int, default=1)
+    ap.add_argument("--per-side", type=int, default=2,
+                    help="control points per face edge (2: 2 x 2 per face; 1 leaks, docs/valve.md)")
     ap.add_argument("--max-halvings", type=int, default=3,
                     help="step halvings tried when Newton fails (0: stop at the first failure)")
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
-    ap.add_argument("--pressure", default="sine", choices=sorted(P.PRESSURES),
+    ap.add_argument("--pressure", default="seed", choices=sorted(P.PRESSURES),
                     help="p_lv - p_ao curve (params.py): the sine stand-in or the seed-shaped one")
     ap.add_argument("--tag", default="",
                     help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")

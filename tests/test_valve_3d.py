@@ -1,7 +1,7 @@
 """The valve path's 3-D code (tetrahedral P2+bubble / P1disc fluid, hexahedral Q2 / DPC1
 incompressible leaflet, control points on quadrilateral faces): a rigid-motion check of the
 coupling operator and two coupled steps of a flat leaflet in a duct. A smoke test of the 3-D
-machinery, not the seed's trileaflet case (which is not built; docs/valve.md)."""
+machinery; the reduced trileaflet case is cases/valve_3d, run by its bench (docs/valve.md)."""
 
 import numpy as np
 import pytest

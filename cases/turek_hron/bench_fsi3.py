@@ -8,6 +8,7 @@ Writes build/bench/fsi3.json and build/bench/fsi3.csv (time, ux_mm, uy_mm, drag,
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -36,7 +37,12 @@ def main(argv=None) -> int:
     ap.add_argument("--name", default="fsi3", help="output names: build/bench/<name>.json and <name>.csv")
     ap.add_argument("--analyse-only", action="store_true",
                     help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
+    ap.add_argument("--collect", nargs="+", metavar="NAME",
+                    help="no run: build/bench/fsi3.json from finished runs' <NAME>.json, coarse to fine "
+                         "(top level: the finest; 'levels': all)")
     args = ap.parse_args(argv)
+    if args.collect:
+        return collect(args.collect)
     out = Path(args.out)
     dt = args.dt
     failure = None
@@ -60,6 +66,22 @@ def main(argv=None) -> int:
             if loads:
                 loads[0].flush()
     return analyse(out, args, failure)
+
+
+def collect(names: list[str]) -> int:
+    """fsi3.json from per-level results: the finest level's statistics at the top, every level
+    (coarse to fine) under 'levels', and the table of all of them."""
+    levels = [json.loads((runner.BENCH / f"{n}.json").read_text()) for n in names]
+    rows = []
+    for lv in levels:
+        row = {"level": lv["level"], "cells": lv["cells"], "iters_mean": lv["iters_mean"], "wall_s": lv["wall_s"]}
+        for k in ("ux_mm", "uy_mm", "drag", "lift"):
+            row[k] = f"{lv[k]['mean']:.4g} +- {lv[k]['amplitude']:.4g} [{lv[k]['frequency']:.4g}]"
+        rows.append(row)
+    runner.print_table(rows, ["level", "cells", "iters_mean", "wall_s", "ux_mm", "uy_mm", "drag", "lift"])
+    p = runner.write_json("fsi3", {**levels[-1], "levels": levels})
+    print(f"wrote {p} (top level: level {levels[-1]['level']:g})")
+    return 0
 
 
 def analyse(out: Path, args, failure: str | None) -> int:

@@ -80,8 +80,11 @@ bench-flap: setup
 bench-fsi1: setup
 	$(PY) -m cases.turek_hron.bench_fsi1
 
+# FSI3 at two fluid levels (about 30 + 55 min on this machine), then build/bench/fsi3.json
 bench-fsi3: setup
-	$(PY) -m cases.turek_hron.bench_fsi3
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 --out build/runs/fsi3_l1 --name fsi3_l1
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 1.5 --out build/runs/fsi3_l1.5 --name fsi3_l1.5
+	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1 fsi3_l1.5
 
 bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench

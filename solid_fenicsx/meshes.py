@@ -160,3 +160,35 @@ def gmsh_file_mesh(path: str, gdim: int, comm=MPI.COMM_WORLD) -> WallMesh:
     return WallMesh(data.mesh, data.cell_tags, data.facet_tags,
                     {"gdim": gdim, "file": str(path),
                      "physical_groups": {k: (v.dim, v.tag) for k, v in data.physical_groups.items()}})
+
+
+def containing_cells(msh, points: np.ndarray, bb=None) -> np.ndarray:
+    """For each point (n, 3) the local cell that contains it (-1: no bounding box on this rank
+    holds the point).
+
+    Among the bounding-box candidates, the cell whose pull-back X (reference coordinates) lies
+    inside the reference cell, or the least outside (points on a curved boundary face, where
+    the sample point and the quadratic geometry differ by round-off or by the geometry error).
+    dolfinx's ``compute_colliding_cells`` tests the convex hull of a cell's nodes, which for
+    curved (quadratic-geometry) cells is not the cell: next to an interface on a convex side it
+    can return the neighbour and miss the cell that holds the point (measured on the aortic arch's
+    Q2 wall: 40 of 333 along-arch sample points landed in the wrong layer)."""
+    from dolfinx import geometry
+
+    x = np.ascontiguousarray(points, dtype=np.float64)
+    if bb is None:
+        bb = geometry.bb_tree(msh, msh.topology.dim)
+    cmap, gx, dm = msh.geometry.cmap, msh.geometry.x, msh.geometry.dofmap
+    simplex = msh.topology.cell_type.name in ("interval", "triangle", "tetrahedron")
+    tdim = msh.topology.dim
+    cand = geometry.compute_collisions_points(bb, x)
+    out = np.full(len(x), -1, dtype=np.int32)
+    for i in range(len(x)):
+        best = np.inf
+        for c in cand.links(i):
+            X = cmap.pull_back(x[i:i + 1], gx[dm[c]])[0][:tdim]
+            far = float(np.sum(X)) - 1.0 if simplex else float(np.max(X - 1.0))
+            d = max(float(np.max(-X)), far, 0.0)
+            if d < best - 1e-12:
+                out[i], best = c, d
+    return out

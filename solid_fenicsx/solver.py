@@ -35,7 +35,7 @@ from dolfinx import default_scalar_type, fem, geometry
 from dolfinx.fem import petsc as fpetsc
 
 from .materials import Material
-from .meshes import WallMesh
+from .meshes import WallMesh, containing_cells
 
 MODELS = ("linear", "svk", "neohookean")
 SCHEMES = ("newmark", "generalized_alpha", "quasi_static")
@@ -495,11 +495,10 @@ class WallSolver:
         p[0, : len(point)] = point
         if not hasattr(self, "_bb"):
             self._bb = geometry.bb_tree(self.msh, self.msh.topology.dim)
-        cand = geometry.compute_collisions_points(self._bb, p)
-        cells = geometry.compute_colliding_cells(self.msh, cand, p)
+        cell = containing_cells(self.msh, p, self._bb)
         val = None
-        if len(cells.links(0)) > 0:
-            val = func.eval(p, np.array([cells.links(0)[0]], dtype=np.int32)).reshape(-1)
+        if cell[0] >= 0:
+            val = func.eval(p, cell).reshape(-1)
         vals = [v for v in self.comm.allgather(val) if v is not None]
         if not vals:
             raise ValueError(f"point {point} is outside the mesh")

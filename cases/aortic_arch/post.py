@@ -57,8 +57,9 @@ class StressSampler:
     def cells_of(self, x: np.ndarray) -> np.ndarray:
         """The cell that contains each point (-1: none), cached per point set.
 
-        Among the bounding-box candidates, the cell whose pull-back lies inside the reference
-        hexahedron (the least outside, for points on a face). dolfinx's
+        ``solid_fenicsx.meshes.containing_cells``: among the bounding-box candidates, the cell
+        whose pull-back lies inside the reference hexahedron (the least outside, for points on a
+        face). dolfinx's
         ``compute_colliding_cells`` tests the convex hull of a cell's nodes, which for the
         curved Q2 cells is not the cell: next to a layer interface on a convex side it can
         miss the cell that holds the point and return only the neighbour in the other layer
@@ -67,17 +68,9 @@ class StressSampler:
         key = x.tobytes()
         if key in self._cells:
             return self._cells[key]
-        msh = self.solver.msh
-        cmap, gx, dm = msh.geometry.cmap, msh.geometry.x, msh.geometry.dofmap
-        cand = self._geometry.compute_collisions_points(self._bb, x)
-        out = np.full(len(x), -1, dtype=np.int32)
-        for i in range(len(x)):
-            best = np.inf
-            for c in cand.links(i):
-                X = cmap.pull_back(x[i:i + 1], gx[dm[c]])[0]
-                d = max(float(np.max(-X)), float(np.max(X - 1.0)), 0.0)
-                if d < best - 1e-12:
-                    out[i], best = c, d
+        from solid_fenicsx.meshes import containing_cells
+
+        out = containing_cells(self.solver.msh, x, self._bb)
         self._cells[key] = out
         return out
 

@@ -33,7 +33,9 @@ class WallMesh:
     info: dict
 
 
-def _tag_facets(msh, markers: dict[int, callable], interior: bool = False) -> dmesh.MeshTags:
+def tag_facets(msh, markers: dict[int, callable], interior: bool = False) -> dmesh.MeshTags:
+    """Facet tags from marker functions {tag: f(x) -> bool per point}: a facet gets the tag
+    whose marker holds at all its vertices (the first marker wins where two do)."""
     tdim = msh.topology.dim
     msh.topology.create_connectivity(tdim - 1, tdim)
     idx, val = [], []
@@ -128,7 +130,7 @@ def ring_mesh(radii, n_circ: int = 16, n_rad=2, *, sector: str = "quarter", leng
     if gdim == 3:
         markers[INLET] = lambda x: np.isclose(x[2], 0.0, atol=tol)
         markers[OUTLET] = lambda x: np.isclose(x[2], length, atol=tol)
-    ft = _tag_facets(msh, markers)
+    ft = tag_facets(msh, markers)
     return WallMesh(msh, data.cell_tags, ft, {"radii": radii, "sector": sector, "length": length,
                                               "gdim": gdim})
 
@@ -146,7 +148,7 @@ def rectangle_mesh(x0, x1, nx: int, ny: int, *, diagonal: str = "crossed", quads
     cells = np.arange(ncell, dtype=np.int32)
     ctags = dmesh.meshtags(msh, tdim, cells, np.full(ncell, tag, dtype=np.int32))
     tol = 1e-9 * max(abs(x1[0] - x0[0]), abs(x1[1] - x0[1]))
-    ft = _tag_facets(msh, {LEFT: lambda x: np.isclose(x[0], x0[0], atol=tol),
+    ft = tag_facets(msh, {LEFT: lambda x: np.isclose(x[0], x0[0], atol=tol),
                            RIGHT: lambda x: np.isclose(x[0], x1[0], atol=tol),
                            BOTTOM: lambda x: np.isclose(x[1], x0[1], atol=tol),
                            TOP: lambda x: np.isclose(x[1], x1[1], atol=tol)})

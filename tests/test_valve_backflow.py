@@ -13,6 +13,7 @@ pytestmark = pytest.mark.dolfinx
 
 from dolfinx import mesh as dmesh  # noqa: E402
 
+from solid_fenicsx.meshes import tag_facets  # noqa: E402
 from solid_fenicsx.valve.fluid import FluidNS  # noqa: E402
 
 INLET, OUTLET, WALL = 1, 2, 3
@@ -21,17 +22,9 @@ RHO = 3.0
 
 def square():
     m = dmesh.create_unit_square(MPI.COMM_SELF, 4, 4)   # a vertex row at y = 0.5
-    m.topology.create_connectivity(1, 2)
     e = 1e-9
-    ents, vals = [], []
-    for tag, f in ((INLET, lambda x: x[0] < e), (OUTLET, lambda x: x[0] > 1 - e),
-                   (WALL, lambda x: (x[1] < e) | (x[1] > 1 - e))):
-        f_ = dmesh.locate_entities_boundary(m, 1, f)
-        ents.append(f_)
-        vals.append(np.full(len(f_), tag))
-    ents, vals = np.concatenate(ents), np.concatenate(vals)
-    ents, idx = np.unique(ents, return_index=True)
-    return m, dmesh.meshtags(m, 1, ents.astype(np.int32), vals[idx].astype(np.int32))
+    return m, tag_facets(m, {INLET: lambda x: x[0] < e, OUTLET: lambda x: x[0] > 1 - e,
+                             WALL: lambda x: (x[1] < e) | (x[1] > 1 - e)})
 
 
 def energy_of_term(profile):

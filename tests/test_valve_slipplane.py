@@ -26,6 +26,7 @@ import scipy.sparse as sp  # noqa: E402
 import scipy.sparse.linalg as spla  # noqa: E402
 from dolfinx import mesh as dmesh  # noqa: E402
 
+from solid_fenicsx.meshes import tag_facets  # noqa: E402
 from solid_fenicsx.valve.fluid import FluidNS  # noqa: E402
 
 INLET, OUTLET, WALL, SLIP = 1, 2, 3, 4
@@ -45,19 +46,10 @@ def rotated_channel():
         return c * p[0] + s * p[1], -s * p[0] + c * p[1]
 
     e = 1e-9
-    groups = [(INLET, lambda p: np.abs(local(p)[0]) < e),
-              (OUTLET, lambda p: np.abs(local(p)[0] - L) < e),
-              (SLIP, lambda p: np.abs(local(p)[1]) < e),
-              (WALL, lambda p: np.abs(local(p)[1] - H) < e)]
-    m.topology.create_connectivity(1, 2)
-    ents, vals = [], []
-    for tag, f in groups:
-        f_ = dmesh.locate_entities_boundary(m, 1, f)
-        ents.append(f_)
-        vals.append(np.full(len(f_), tag))
-    ents, vals = np.concatenate(ents), np.concatenate(vals)
-    ents, idx = np.unique(ents, return_index=True)
-    return m, dmesh.meshtags(m, 1, ents.astype(np.int32), vals[idx].astype(np.int32))
+    return m, tag_facets(m, {INLET: lambda p: np.abs(local(p)[0]) < e,
+                             OUTLET: lambda p: np.abs(local(p)[0] - L) < e,
+                             SLIP: lambda p: np.abs(local(p)[1]) < e,
+                             WALL: lambda p: np.abs(local(p)[1] - H) < e})
 
 
 def test_half_poiseuille_with_exact_slip_plane():

@@ -254,3 +254,33 @@ def test_pulsatile_compare_on_hand_made_series():
     assert out["per_cycle"]["1"]["iters_mean_iqn"] == pytest.approx(4.5)
     assert out["per_cycle"]["2"]["windows"] == 2 and out["per_cycle"]["2"]["rel_diff_u_max_max"] == pytest.approx(31.0)
     assert out["ref_wall_s_pro_rata"] == pytest.approx(6.0)
+
+
+def test_instants_are_interpolated_between_their_two_windows():
+    """The t1..t4 samples do not depend on the window grid: an instant between two windows is
+    served by exactly those two (lower, then upper) and the interpolated snapshot of a field
+    linear in time equals the field at the instant; an instant on the grid is taken as is."""
+    from cases.aortic_arch import bench
+
+    dt, times = 0.01, {"a": 0.0437, "b": 0.05}
+    pending, roles = {}, []
+    for i in range(1, 8):
+        exact, lower, upper = bench.instant_roles(times, i * dt, dt, pending)
+        roles.append((round(i * dt, 6), exact, lower, upper))
+        pending.update({k: None for k in lower})
+    assert [r for r in roles if any(r[1:])] == [(0.04, [], ["a"], []), (0.05, ["b"], [], ["a"])]
+
+    def snap(t):  # sigma(alpha, t) = (1 + alpha) t, profiles 3 - t
+        alpha = np.array([0.0, 90.0, 180.0])
+        return {"t": t, "p_asc": 100.0 * t, "along": {"alpha": alpha, "tt": (1 + alpha) * t},
+                "profiles": {"r": np.array([0.01, 0.011]), "layer": np.array([1, 2]), "alphas": [22.5],
+                             "22.5": {"rr": np.array([3.0 - t, 3.0 - t])}}}
+
+    s = bench.interpolate_snapshot(snap(0.04), snap(0.05), 0.0437)
+    ref = snap(0.0437)
+    assert s["t"] == 0.0437 and s["bracket"] == [0.04, 0.05]
+    assert np.allclose(s["along"]["tt"], ref["along"]["tt"], rtol=1e-13)
+    assert np.allclose(s["along"]["alpha"], ref["along"]["alpha"], rtol=0, atol=0)
+    assert np.allclose(s["profiles"]["22.5"]["rr"], ref["profiles"]["22.5"]["rr"], rtol=1e-13)
+    assert s["p_asc"] == pytest.approx(4.37, rel=1e-13)
+    assert list(s["profiles"]["layer"]) == [1, 2]

@@ -61,7 +61,7 @@ def overrides(name: str, Re: float, wall: str, coupling: str, resolution: str, d
               pulsatile: bool = False) -> dict:
     """Per-run overrides of steady.toml. Pulsatile: the ADAN56 waveform (waveform.py) with Re
     at peak, and a dynamic wall (Newmark, average acceleration; seed Eqs. 22-24)."""
-    out = f"build/runs/aortic_arch/{name}"
+    out = f"build/runs/aortic_arch/{resolution}/{name}"     # one directory per mesh: runs of two meshes may run at once
     if pulsatile:
         extra = {"participants": {"fluid": {"generator_params": {"pulsatile": True, "cycles": int(round(end))}},
                                   "solid": {"time": {"scheme": "newmark", "beta": 0.25, "gamma": 0.5}}}}
@@ -76,6 +76,40 @@ def overrides(name: str, Re: float, wall: str, coupling: str, resolution: str, d
                                    "gdim": 3}}}}
 
 
+def instant_roles(times: dict, t_end: float, dt: float, pending) -> tuple[list, list, list]:
+    """Which instants a window ending at t_end serves: ``exact`` (t_end is the instant),
+    ``lower`` (the window before the instant, t - dt < t_end < t) and ``upper`` (the first
+    window after it, t < t_end < t + dt, when its lower window is in ``pending``)."""
+    tol = 1e-9 * dt
+    exact = [k for k, t in times.items() if abs(t_end - t) <= tol]
+    lower = [k for k, t in times.items() if t - dt + tol < t_end < t - tol]
+    upper = [k for k, t in times.items() if t + tol < t_end < t + dt - tol and k in pending]
+    return exact, lower, upper
+
+
+def interpolate_snapshot(a: dict, b: dict, t: float) -> dict:
+    """The stress snapshot at time t, a.t <= t <= b.t, linear in time between the snapshots of
+    two consecutive windows (the coupled solution is piecewise linear in time between windows
+    at the order of the time scheme). Keeps both window times in ``bracket`` and the
+    bracketing windows' ascending-aorta pressures in ``p_asc_bracket``, so a reader sees how
+    fast the sample moves."""
+    w = (t - a["t"]) / (b["t"] - a["t"])
+
+    def lerp(x, y):
+        if isinstance(x, dict):
+            return {k: lerp(x[k], y[k]) for k in x}
+        if isinstance(x, (list, tuple)) and x and not isinstance(x[0], (int, float)):
+            return x
+        xa = np.asarray(x)
+        if xa.dtype.kind != "f":
+            return x
+        out = (1.0 - w) * xa + w * np.asarray(y, dtype=float)
+        return float(out) if out.ndim == 0 else out
+
+    snap = {k: lerp(a[k], b[k]) for k in ("along", "profiles", "p_asc")}
+    return dict(snap, t=float(t), bracket=[float(a["t"]), float(b["t"])], p_asc_bracket=[a["p_asc"], b["p_asc"]])
+
+
 class ArchObserver:
     """Per window: iterations, the largest wall displacement, the ring-mean radial
     displacement of the mid ascending aorta (z in [0.015, 0.025]: dilation, no bending part),
@@ -86,7 +120,8 @@ class ArchObserver:
 
     def __init__(self, run, end: float, average: float = 0.25, sample_times: dict | None = None):
         self.run = run
-        self.sample_times = dict(sample_times or {})     # name -> time: a snapshot at that window
+        self.sample_times = dict(sample_times or {})     # name -> time: a snapshot at that instant
+        self._below: dict = {}                            # name -> the snapshot of the window before it
         self.instants: dict = {}
         self.end = end
         self.t_avg = end * (1.0 - average)
@@ -109,15 +144,21 @@ class ArchObserver:
         umax = float(np.linalg.norm(u, axis=1).max())
         ur = float((u[self.band] * self.er_s).sum(axis=1).mean())
         self.rows.append((window.t_end, scheme.iterations[-1] if scheme.iterations else 1, umax, p_asc, ur))
-        due = [k for k, t in self.sample_times.items() if abs(window.t_end - t) <= 0.5 * window.dt + 1e-12]
-        if due:
+        # the instants t1..t4: the two windows that bracket each are sampled and the sample is
+        # interpolated linearly to the instant itself (so it does not depend on the window grid)
+        exact, lower, upper = instant_roles(self.sample_times, window.t_end, window.dt, self._below)
+        if exact or lower or upper:
             if self.sampler is None:
                 self.sampler = post.StressSampler(self.solid.solver, ARCH)
             self.sampler.update()
             snap = {"t": window.t_end, "along": post.along_arch(self.sampler),
                     "profiles": post.through_wall(self.sampler), "p_asc": p_asc}
-            for k in due:
-                self.instants[k] = snap
+            for k in exact:
+                self.instants[k] = dict(snap, bracket=[window.t_end, window.t_end])
+            for k in lower:
+                self._below[k] = snap
+            for k in upper:
+                self.instants[k] = interpolate_snapshot(self._below.pop(k), snap, self.sample_times[k])
         if not self.sample_times and window.t_end > self.t_avg + 1e-12:
             if self.sampler is None:
                 self.sampler = post.StressSampler(self.solid.solver, ARCH)
@@ -338,9 +379,13 @@ def findings(runs: dict[str, dict], compare: dict) -> list[dict]:
         parts = {"normal_highest_at_t1": _v(normal if not parts else (parts["_n"] and normal)),
                  "shear_highest_at_t4": _v(shear if not parts else (parts["_s"] and shear)), "_n": normal, "_s": shear}
         hold = normal and shear
-        nums[key] = {"max_abs_mean_stress_Pa": tab, "highest_at": top,
+        # margin: the largest over the second largest instant (near 1: the verdict is fragile);
+        # p_asc at the two windows each instant is interpolated between (how steep it sits)
+        margin = {c: tab[top[c]][c] / max(sorted(tab[t][c] for t in tab)[-2], 1e-300) for c in top}
+        nums[key] = {"max_abs_mean_stress_Pa": tab, "highest_at": top, "margin": margin,
                      "times_s": {t: r["samples"][t]["t"] for t in ("t1", "t2", "t3", "t4")},
-                     "p_asc_Pa": {t: r["samples"][t]["p_asc"] for t in ("t1", "t2", "t3", "t4")}}
+                     "p_asc_Pa": {t: r["samples"][t]["p_asc"] for t in ("t1", "t2", "t3", "t4")},
+                     "p_asc_bracket_Pa": {t: r["samples"][t].get("p_asc_bracket") for t in ("t1", "t2", "t3", "t4")}}
         ok = hold if ok is None else (ok and hold)
     F.append({"claim": "6. under pulsatile flow the normal stresses are highest at systolic acceleration and the shear stress at end flow",
               "criterion": "in the third cycle, the max over alpha of |mean sigma| (greater curvature) is largest at t1 for tt, ss and rr, and |sigma_rs| at t4 (t1..t4 defined in waveform.py)",
@@ -741,7 +786,7 @@ def main(argv=None) -> int:
             from .waveform import load_waveform, phases
             ph = phases(*load_waveform())
             last = end - 1.0          # the waveform's period is 1 s: sample in the last cycle
-            times = {k: round((last + v) / dt) * dt for k, v in ph.items()}
+            times = {k: last + v for k, v in ph.items()}
             runs[name] = run_case(name, Re, wall, cp, res, dt, end, average=0.0, sample_times=times)
         else:
             runs[name] = run_case(name, Re, wall, cp, res, dt, end,

@@ -98,8 +98,10 @@ bench-valve2d: setup
 bench-valve3d: setup
 	$(PY) -m cases.valve_3d.bench
 
+# medium mesh, the whole plan: steady runs, the steady coupling comparison, the pulsatile three- and
+# one-layer IQN-ILS runs (three cycles) and the pulsatile loose / Aitken comparison over one cycle (~3 h)
 bench-arch: setup
-	$(PY) -m cases.aortic_arch.bench
+	$(PY) -m cases.aortic_arch.bench --pulsatile --compare-cycles 1
 
 bench-arch-coarse: setup
 	$(PY) -m cases.aortic_arch.bench --coarse

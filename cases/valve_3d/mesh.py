@@ -12,7 +12,26 @@ from dolfinx import mesh as dmesh
 from . import params as P
 
 
-def fluid_mesh(h_near: float, h_far: float, comm=MPI.COMM_SELF):
+def sinus_map(x):
+    """The radial map of the straight wedge onto the sinus root (params.py): (x, y, z) ->
+    (x (1 + b / r), y (1 + b / r), z), b = sinus_bulge(theta, z). theta and z are kept, so the
+    planes y = 0, theta = theta_c and z = const map onto themselves, and the wall rho = r maps
+    onto rho = r + b."""
+    x = np.array(x, dtype=float)
+    th = np.arctan2(x[:, 1], x[:, 0])
+    f = 1.0 + P.sinus_bulge(th, x[:, 2]) / P.R
+    x[:, 0] *= f
+    x[:, 1] *= f
+    return x
+
+
+def fluid_mesh(h_near: float, h_far: float, comm=MPI.COMM_SELF, root: str = "sinus"):
+    """Tetrahedral fluid wedge with facet tags (inlet, outlet, wall, symmetry, contact plane).
+    root="sinus" maps the straight-wedge mesh with ``sinus_map``; its pre-image is refined by
+    1 / (1 + b / r), so the mapped cells have about the requested size (radially and
+    circumferentially; axially they are finer by up to 1 + d_s / r = 1.48)."""
+    if root not in P.ROOTS:
+        raise ValueError(f"root must be one of {P.ROOTS}")
     import gmsh
     from dolfinx.io import gmsh as iogmsh
 
@@ -50,10 +69,17 @@ def fluid_mesh(h_near: float, h_far: float, comm=MPI.COMM_SELF):
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    if root == "sinus":
+        def size(dim, tag, x, y, z, lc):
+            return lc / (1.0 + float(P.sinus_bulge(np.arctan2(y, x), z)) / P.R)
+        gmsh.model.mesh.setSizeCallback(size)
     gmsh.model.mesh.generate(3)
     data = iogmsh.model_to_mesh(gmsh.model, comm, 0, gdim=3)
     gmsh.finalize()
-    return data.mesh, data.facet_tags
+    msh = data.mesh
+    if root == "sinus":
+        msh.geometry.x[:, :] = sinus_map(msh.geometry.x)
+    return msh, data.facet_tags
 
 
 def leaflet_mesh(n_rad: int, n_circ: int, n_thick: int, comm=MPI.COMM_SELF):

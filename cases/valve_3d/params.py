@@ -6,9 +6,25 @@ neo-Hookean, Eq. 2). 1/6 of the valve: a 60-degree wedge between the symmetry pl
 through the middle of the leaflet) and the contact plane (theta = 60 deg, where neighbouring
 leaflets meet). Rigid root (stented valve).
 
+Root (``ROOTS``; the bench's ``--root``, default ``sinus``):
+- ``sinus``: the sinus bulge of Table 1 behind (on the aortic side of) the leaflet. The wall is
+  the surface rho = R_wall(theta, z) = r + b(theta, z) with
+      b = d_s cos^2(pi theta / (2 theta_c)) sin^2(pi s),
+      s = (z - z_a(theta)) / (h_s - z_a(theta))  for z_a(theta) <= z <= h_s, b = 0 elsewhere,
+  d_s = 5.75 mm, h_s = 21 mm, z_a the leaflet attachment line below. So the bulge is deepest,
+  d_s radially beyond r, on the symmetry plane at z = h_s / 2, spans z = 0 ... h_s there
+  (from the valve base, where z_a(0) = 0), vanishes at the commissure / contact plane
+  (theta = theta_c) with zero slope, and meets the cylinder tangentially (C1) at the
+  attachment line (which stays on rho = r) and at z = h_s. The wall is mirror-symmetric
+  across both planes (d b / d theta = 0 at theta = 0 and theta_c). The fluid mesh is built by
+  mapping a straight-wedge mesh radially, x, y -> x, y (1 + b / r) (theta and z kept; planes
+  and tags are preserved), with the pre-image mesh refined by 1 / (1 + b / r) so that the
+  mapped cells keep the requested size (mesh.py). ``bulge_volume`` is the volume of the bulge
+  (1/6 valve), int int (R_wall^2 - r^2) / 2 dtheta dz, by Gauss quadrature.
+- ``straight``: no sinus bulge, a straight cylinder of radius r (the older setup).
+Both: inflow conduit 20 mm, outflow conduit 30 mm beyond the commissures.
+
 Reductions (stated, not hidden):
-- no sinus bulge: the root is a straight cylinder of radius r (the sinus depth and height are
-  not used); inflow conduit 20 mm, outflow conduit 30 mm beyond the commissures;
 - leaflet mid-surface, stress-free and closed as in the seed (its Fig. 9(a)):
   z(rho, theta) = h_c - (h_c - z_a(theta)) rho / r with the attachment line
   z_a(theta) = h_c (theta / 60 deg)^2 from the base (theta = 0, z = 0) to the commissure
@@ -37,6 +53,9 @@ RHO0 = 0.05
 DP = 300.0
 T_SYS = 0.3
 STEPS = 100
+D_S = 0.00575
+H_S = 0.021
+ROOTS = ("sinus", "straight")
 
 TAG_INLET, TAG_OUTLET, TAG_WALL, TAG_SYM, TAG_CONTACT = 1, 2, 3, 4, 5
 TAG_CLAMP, TAG_LSYM = 1, 2
@@ -53,6 +72,33 @@ def z_attach(theta):
 
 def z_mid(rho, theta):
     return H_C - (H_C - z_attach(theta)) * rho / R
+
+
+def sinus_bulge(theta, z):
+    """b(theta, z) >= 0: how far the sinus wall lies radially beyond r (module docstring)."""
+    theta = np.asarray(theta, dtype=float)
+    z = np.asarray(z, dtype=float)
+    za = z_attach(np.clip(theta, 0.0, THETA_C))
+    s = (z - za) / (H_S - za)
+    inside = (s > 0) & (s < 1) & (theta >= 0) & (theta <= THETA_C)
+    b = D_S * np.cos(0.5 * np.pi * theta / THETA_C) ** 2 * np.sin(np.pi * s) ** 2
+    return np.where(inside, b, 0.0)
+
+
+def bulge_volume(n: int = 64) -> float:
+    """Volume of the sinus bulge in the 1/6 wedge [m^3]: int_0^theta_c int_{z_a}^{h_s}
+    (R_wall^2 - r^2) / 2 dz dtheta, with Gauss-Legendre quadrature (n x n points; the integrand
+    is smooth, so n = 64 is exact to round-off)."""
+    g, w = np.polynomial.legendre.leggauss(n)
+    th = 0.5 * THETA_C * (g + 1)
+    wt = 0.5 * THETA_C * w
+    total = 0.0
+    for ti, wi in zip(th, wt):
+        za = z_attach(ti)
+        z = za + 0.5 * (H_S - za) * (g + 1)
+        b = sinus_bulge(np.full_like(z, ti), z)
+        total += wi * 0.5 * (H_S - za) * np.sum(w * (R * b + 0.5 * b**2))
+    return float(total)
 
 
 # The seed's pressure curves (Fig. 6) are plotted, not tabulated. ``dp_seed`` is a smooth

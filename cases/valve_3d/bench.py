@@ -4,9 +4,14 @@
     python -m cases.valve_3d.bench --level fine    # the finer mesh
     python -m cases.valve_3d.bench --steps 10      # a short run
     python -m cases.valve_3d.bench --pressure sine --per-side 1 --tag sine_ps1   # the older setup
+    python -m cases.valve_3d.bench --root straight --diastole-steps 0              # straight root
 
-Defaults: the seed-shaped pressure stand-in (params.dp_seed) and 2 x 2 control points per
-leaflet face.
+Defaults: the sinus root (params.py), the seed-shaped pressure stand-in (params.dp_seed), 2 x 2
+control points per leaflet face, and after the 100 systole steps up to 40 steps of early
+diastole with the end-systolic pressure difference held (same dt), stopped as soon as the
+orifice area stops falling (``--diastole-steps``; criterion in ``_area_settled``). The json's
+``closed_valve`` block is the state at the end: orifice area, backflow, the part of it through
+the leaflet, penetration.
 
 Writes build/bench/valve3d.json (dofs, seconds_per_step, newton_iterations_per_step, orifice
 area over time, flow rate) and build/bench/valve3d.png (orifice area and flow over systole).
@@ -35,9 +40,10 @@ from . import params as P
 OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
 
 
-def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood"):
+def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
+          root: str = "sinus"):
     h_near, h_far, nr, nc, nt = P.LEVELS[level]
-    fm, fft = M.fluid_mesh(h_near, h_far)
+    fm, fft = M.fluid_mesh(h_near, h_far, root=root)
     fluid = FluidNS(fm, fft, rho=P.RHO, mu=P.ETA, dt=dt, inlet=None,
                     walls=[P.TAG_WALL], outlet=P.TAG_OUTLET, inlet_traction=P.TAG_INLET,
                     extra_zero=[(1, P.TAG_SYM)],
@@ -187,6 +193,45 @@ def _phases(rows, area):
     return out
 
 
+SETTLE_STEPS = 5
+SETTLE_FRACTION = 0.005
+
+
+def _area_settled(area_full, n_diastole: int) -> bool:
+    """The orifice area has stopped falling: over the last SETTLE_STEPS diastole steps it fell
+    by less than SETTLE_FRACTION of the valve area (0.5 %: 2.3 mm^2 for the full valve)."""
+    if n_diastole < SETTLE_STEPS:
+        return False
+    return area_full[-1 - SETTLE_STEPS] - area_full[-1] < SETTLE_FRACTION * np.pi * P.R**2
+
+
+def _closed_valve(rows):
+    """State at the end of the run (diastole), full valve: orifice area, the backflow through
+    the valve (minus the outlet flow rate, positive towards the ventricle), the part of it that
+    passes through the leaflet (minus the net leakage; positive: towards the ventricle), the
+    rest (through the orifice that is left: the central hole and any gaps), and the
+    penetration; also averaged over the last SETTLE_STEPS steps."""
+    dia = [r for r in rows if r["phase"] == "diastole"]
+    if not dia:
+        return None
+    last = dia[-SETTLE_STEPS:]
+
+    def summary(rs):
+        q = -np.mean([r["flow_rate_sixth"] for r in rs]) * 6
+        leak = -np.mean([r["leakage_sixth"]["net"] for r in rs]) * 6
+        return dict(orifice_area_m2=float(np.mean([r["orifice_area_sixth"] for r in rs]) * 6),
+                    backflow_m3s=float(q), backflow_through_leaflet_m3s=float(leak),
+                    backflow_through_orifice_m3s=float(q - leak),
+                    leakage_abs_m3s=float(np.mean([r["leakage_sixth"]["abs"] for r in rs]) * 6),
+                    contact_penetration_m=float(np.mean([r["contact_penetration"] for r in rs])))
+    area = np.array([r["orifice_area_sixth"] for r in dia]) * 6
+    return dict(t_end=dia[-1]["time"], diastole_steps=len(dia), dp=dia[-1]["dp"],
+                settled=bool(_area_settled(area, len(dia))),
+                orifice_area_min_in_diastole_m2=float(area.min()),
+                max_contact_penetration_in_diastole_m=float(max(r["contact_penetration"] for r in dia)),
+                end=summary(dia[-1:]), last_steps_mean=summary(last))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="seed", choices=sorted(P.LEVELS))
@@ -198,6 +243,11 @@ def main(argv=None):
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
     ap.add_argument("--pressure", default="seed", choices=sorted(P.PRESSURES),
                     help="p_lv - p_ao curve (params.py): the sine stand-in or the seed-shaped one")
+    ap.add_argument("--root", default="sinus", choices=P.ROOTS,
+                    help="fluid root: the Table 1 sinus bulge (params.py) or the straight cylinder")
+    ap.add_argument("--diastole-steps", type=int, default=40,
+                    help="at most this many steps after systole with dp held at its end-systolic "
+                         "value, stopped when the orifice area stops falling (0: systole only)")
     ap.add_argument("--tag", default="",
                     help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")
     args = ap.parse_args(argv)
@@ -205,22 +255,26 @@ def main(argv=None):
     dpf = P.PRESSURES[args.pressure]
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
-    system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair)
+    system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair, args.root)
     t_build = time.perf_counter() - t0
     a0 = orifice_area(quads, Ev, leaf.z.x.array)
     leak = Leakage(quads, leaf, fluid, dt)
     rows = []
     failure = None
-    for n in range(1, args.steps + 1):
+    area_hist = []
+    for n in range(1, args.steps + args.diastole_steps + 1):
         t = n * dt
-        fluid.p_in.value = dpf(t)  # (substeps, if any, see the end-of-step pressure)
+        phase = "systole" if n <= args.steps else "diastole"
+        # diastole: the end-systolic pressure difference is held
+        dpn = dpf(t) if phase == "systole" else dpf(P.T_SYS)
+        fluid.p_in.value = dpn  # (substeps, if any, see the end-of-step pressure)
         try:
             info = system.step_adaptive(t, t - dt, max_halvings=args.max_halvings)
         except RuntimeError as e:  # recorded, not hidden: the json says where the run stopped
             failure = dict(t=t, error=str(e))
             print(f"stopped: {e}", flush=True)
             break
-        rows.append(dict(time=t, dp=dpf(t), orifice_area_sixth=orifice_area(quads, Ev, leaf.z.x.array),
+        rows.append(dict(time=t, phase=phase, dp=dpn, orifice_area_sixth=orifice_area(quads, Ev, leaf.z.x.array),
                          flow_rate_sixth=fluid.flux(P.TAG_OUTLET),
                          inflow_rate_sixth=-fluid.flux(P.TAG_INLET),
                          contact_plane_flux_sixth=fluid.flux(P.TAG_CONTACT),
@@ -229,7 +283,7 @@ def main(argv=None):
                          contact_penetration=contact_penetration(quads, Ev, leaf.z.x.array),
                          seconds=info.seconds,
                          max_displacement=float(np.abs(leaf.z.x.array * leaf.disp_mask).max())))
-        print(f"t={t:.4f} dp={dpf(t):7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
+        print(f"t={t:.4f} dp={dpn:7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
               f"Q={rows[-1]['flow_rate_sixth'] * 6e6:8.2f} ml/s "
               f"Qin={rows[-1]['inflow_rate_sixth'] * 6e6:8.2f} "
               f"Qc={rows[-1]['contact_plane_flux_sixth'] * 6e6:.1e} "
@@ -237,16 +291,24 @@ def main(argv=None):
               f"newton={info.newton_iterations} "
               f"{info.seconds:.1f}s dmax={rows[-1]['max_displacement'] * 1e3:.3f}mm "
               f"pen={rows[-1]['contact_penetration'] * 1e3:.3f}mm", flush=True)
+        area_hist.append(rows[-1]["orifice_area_sixth"] * 6)
+        if phase == "diastole" and _area_settled(np.array(area_hist), n - args.steps):
+            print(f"orifice area settled after {n - args.steps} diastole steps", flush=True)
+            break
     sec = np.array([r["seconds"] for r in rows])
     its = np.array([r["newton"] for r in rows])
     area = np.array([r["orifice_area_sixth"] for r in rows]) * 6
     res = dict(
         case="1/6 stented aortic valve, seed 000 Table 1, reduced geometry (cases/valve_3d/params.py)",
-        level=args.level, fluid_pair=args.pair, per_side=args.per_side,
+        level=args.level, root=args.root, fluid_pair=args.pair, per_side=args.per_side,
+        sinus=dict(depth_m=P.D_S, height_m=P.H_S, bulge_volume_sixth_m3=P.bulge_volume(),
+                   formula="r + d_s cos^2(pi theta / (2 theta_c)) sin^2(pi (z - z_a) / (h_s - z_a))")
+        if args.root == "sinus" else None,
         dofs=dict(fluid=fluid.ndofs, leaflet=leaf.ndofs, multipliers=cpl.nrows,
                   contact_plane_constraints=system.nb, total=system.ndofs),
         seed_dofs=dict(fluid=20000, structure=6500, seconds_per_step=35 * 60),
         dt=dt, steps=len(rows), steps_requested=args.steps, failure=failure,
+        diastole_steps_max=args.diastole_steps,
         max_halvings=args.max_halvings,
         cpu_seconds_per_step=time.process_time() / max(1, len(rows)), build_seconds=t_build,
         seconds_per_step=float(sec.mean()), seconds_per_step_max=float(sec.max()),
@@ -254,6 +316,8 @@ def main(argv=None):
         orifice_area_closed_m2=a0 * 6, orifice_area_max_m2=float(area.max()),
         t_orifice_max=float(rows[int(np.argmax(area))]["time"]),
         orifice_area_end_m2=float(area[-1]), valve_area_m2=np.pi * P.R**2,
+        orifice_area_end_of_systole_m2=float(area[min(args.steps, len(rows)) - 1]),
+        closed_valve=_closed_valve(rows),
         max_contact_penetration_m=float(max(r["contact_penetration"] for r in rows)),
         t_contact_penetration_max=float(rows[int(np.argmax([r["contact_penetration"] for r in rows]))]["time"]),
         max_contact_plane_flux_m3s=float(max(abs(r["contact_plane_flux_sixth"]) for r in rows) * 6),
@@ -276,10 +340,13 @@ def main(argv=None):
     ax[1].legend()
     for a in ax:
         a.grid(alpha=0.3)
+        if len(rows) > args.steps:
+            a.axvline(args.steps * dt, color="k", lw=0.8, ls="--")  # end of systole
     fig.tight_layout()
     fig.savefig(OUT / f"{name}.png", dpi=120)
     print(json.dumps({k: res[k] for k in ("dofs", "seconds_per_step", "newton_iterations_per_step",
-                                          "orifice_area_max_m2", "t_orifice_max")}))
+                                          "orifice_area_max_m2", "t_orifice_max",
+                                          "closed_valve")}))
 
 
 if __name__ == "__main__":

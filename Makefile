@@ -106,8 +106,9 @@ bench-arch: setup
 bench-arch-coarse: setup
 	$(PY) -m cases.aortic_arch.bench --coarse
 
-# coarse pulsatile runs (25-45 min, depending on the load), merged into build/bench/arch_coarse.json
-ARCH_PULSATILE := pulsatile_Re4000_3layer pulsatile_Re4000_1layer pcompare_Re4000_3layer_explicit pcompare_Re4000_3layer_aitken
+# coarse pulsatile runs (35-60 min, depending on the load; the last is the time-step check), merged into build/bench/arch_coarse.json
+ARCH_PULSATILE := pulsatile_Re4000_3layer pulsatile_Re4000_1layer pcompare_Re4000_3layer_explicit pcompare_Re4000_3layer_aitken \
+	pulsatile_Re4000_3layer_dt0.005
 bench-arch-pulsatile: setup
 	$(PY) -m cases.aortic_arch.bench --coarse --merge --pulsatile --only $(ARCH_PULSATILE)
 

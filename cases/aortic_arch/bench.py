@@ -376,8 +376,9 @@ def findings(runs: dict[str, dict], compare: dict) -> list[dict]:
                for t in ("t1", "t2", "t3", "t4")}
         top = {c: max(tab, key=lambda t: tab[t][c]) for c in ("tt", "ss", "rr", "rs")}
         normal, shear = all(top[c] == "t1" for c in ("tt", "ss", "rr")), top["rs"] == "t4"
-        parts = {"normal_highest_at_t1": _v(normal if not parts else (parts["_n"] and normal)),
-                 "shear_highest_at_t4": _v(shear if not parts else (parts["_s"] and shear)), "_n": normal, "_s": shear}
+        if "_dt" not in key:
+            parts = {"normal_highest_at_t1": _v(normal if not parts else (parts["_n"] and normal)),
+                     "shear_highest_at_t4": _v(shear if not parts else (parts["_s"] and shear)), "_n": normal, "_s": shear}
         hold = normal and shear
         # margin: the largest over the second largest instant (near 1: the verdict is fragile);
         # p_asc at the two windows each instant is interpolated between (how steep it sits)
@@ -386,6 +387,9 @@ def findings(runs: dict[str, dict], compare: dict) -> list[dict]:
                      "times_s": {t: r["samples"][t]["t"] for t in ("t1", "t2", "t3", "t4")},
                      "p_asc_Pa": {t: r["samples"][t]["p_asc"] for t in ("t1", "t2", "t3", "t4")},
                      "p_asc_bracket_Pa": {t: r["samples"][t].get("p_asc_bracket") for t in ("t1", "t2", "t3", "t4")}}
+        if "_dt" in key:      # a time-step check run: measured, not part of the verdict
+            nums[key]["in_verdict"] = False
+            continue
         ok = hold if ok is None else (ok and hold)
     F.append({"claim": "6. under pulsatile flow the normal stresses are highest at systolic acceleration and the shear stress at end flow",
               "criterion": "in the third cycle, the max over alpha of |mean sigma| (greater curvature) is largest at t1 for tt, ss and rr, and |sigma_rs| at t4 (t1..t4 defined in waveform.py)",
@@ -482,7 +486,7 @@ def figures(runs: dict, tag: str) -> list[Path]:
             for t in ("t1", "t2", "t3", "t4"):
                 sm = r["samples"][t]
                 ax.plot(sm["along"]["alpha"], np.asarray(sm["along"][c]) / 1e3, "-o", ms=3,
-                        label=f"{t} ({names[t]}, t = {sm['t']:.2f} s)")
+                        label=f"{t} ({names[t]}, t = {sm['t']:.3f} s)")
             ax.set_xlabel("alpha [deg]")
             ax.set_ylabel(f"mean sigma_{c} [kPa]")
             ax.set_title(f"({'abcd'[('tt', 'ss', 'rr', 'rs').index(c)]}) {post.SEED_NAMES[c]}")
@@ -777,6 +781,9 @@ def main(argv=None) -> int:
         plan.append(("pulsatile_Re4000_1layer", 4000.0, "1layer", "iqn-ils", dt_p, 3.0))
         plan.append(("pcompare_Re4000_3layer_explicit", 4000.0, "3layer", "explicit", dt_p, float(args.compare_cycles)))
         plan.append(("pcompare_Re4000_3layer_aitken", 4000.0, "3layer", "aitken", dt_p, float(args.compare_cycles)))
+        if args.coarse:
+            # the time-step check: the coarse mesh at the medium plan's dt (is t4 resolved in time?)
+            plan.append(("pulsatile_Re4000_3layer_dt0.005", 4000.0, "3layer", "iqn-ils", 0.005, 3.0))
     runs = {}
     for name, Re, wall, cp, dt, end in plan:
         if args.only is not None and name not in args.only:

@@ -782,8 +782,10 @@ def main(argv=None) -> int:
         plan.append(("pcompare_Re4000_3layer_explicit", 4000.0, "3layer", "explicit", dt_p, float(args.compare_cycles)))
         plan.append(("pcompare_Re4000_3layer_aitken", 4000.0, "3layer", "aitken", dt_p, float(args.compare_cycles)))
         if args.coarse:
-            # the time-step check: the coarse mesh at the medium plan's dt (is t4 resolved in time?)
-            plan.append(("pulsatile_Re4000_3layer_dt0.005", 4000.0, "3layer", "iqn-ils", 0.005, 3.0))
+            # the time-step study on the coarse mesh: the medium plan's dt and half of it (is the
+            # end-systolic pressure dip at t4 resolved in time?); make bench-arch-pulsatile runs the first
+            for dt_chk in (0.005, 0.0025):
+                plan.append((f"pulsatile_Re4000_3layer_dt{dt_chk:g}", 4000.0, "3layer", "iqn-ils", dt_chk, 3.0))
     runs = {}
     for name, Re, wall, cp, dt, end in plan:
         if args.only is not None and name not in args.only:

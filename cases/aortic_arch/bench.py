@@ -784,8 +784,9 @@ def main(argv=None) -> int:
         if args.coarse:
             # the time-step study on the coarse mesh: the medium plan's dt and half of it (is the
             # end-systolic pressure dip at t4 resolved in time?); make bench-arch-pulsatile runs the first
-            for dt_chk in (0.005, 0.0025):
-                plan.append((f"pulsatile_Re4000_3layer_dt{dt_chk:g}", 4000.0, "3layer", "iqn-ils", dt_chk, 3.0))
+            # (the 2.5 ms run covers the first cycle only: its samples are at the first cycle's instants)
+            for dt_chk, cycles in ((0.005, 3.0), (0.0025, 1.0)):
+                plan.append((f"pulsatile_Re4000_3layer_dt{dt_chk:g}", 4000.0, "3layer", "iqn-ils", dt_chk, cycles))
     runs = {}
     for name, Re, wall, cp, dt, end in plan:
         if args.only is not None and name not in args.only:

@@ -600,6 +600,35 @@ def coupling_compare(runs: dict, n_cmp: int) -> dict:
     return compare
 
 
+def time_step_study(runs: dict) -> dict:
+    """The pulsatile three-layer IQN-ILS runs of one mesh at different dt (pulsatile_Re4000_3layer
+    and pulsatile_Re4000_3layer_dt*): the ascending-aorta wall pressure at t1..t4 of every cycle
+    each run covers (linear in time between the bracketing windows, as the stress samples), and
+    the max over alpha of |mean sigma| at the run's own samples (its last cycle)."""
+    from .waveform import load_waveform, phases
+
+    keys = [k for k in runs if k == "pulsatile_Re4000_3layer" or k.startswith("pulsatile_Re4000_3layer_dt")]
+    keys = [k for k in keys if runs[k].get("status") == "ok"]
+    if len(keys) < 2:
+        return {}
+    ph = phases(*load_waveform())
+    out = {}
+    for k in sorted(keys, key=lambda k: -runs[k]["dt"]):
+        r = runs[k]
+        t, p = np.asarray(r["series"]["t"]), np.asarray(r["series"]["p_asc"])
+        cycles = {}
+        for c in range(int(round(r["end"]))):
+            if c + max(ph.values()) <= t[-1]:
+                cycles[str(c + 1)] = {n: float(np.interp(c + v, t, p)) for n, v in ph.items()}
+        smp = r.get("samples", {})
+        out[k] = {"dt": r["dt"], "windows": r["windows"], "iters_mean": r["iters_mean"], "wall_s": r["wall_s"],
+                  "p_asc_at_instants_Pa": cycles,
+                  "samples_t_s": {n: smp[n]["t"] for n in ph if n in smp},
+                  "max_abs_mean_stress_Pa": {n: {c: float(np.max(np.abs(np.asarray(smp[n]["along"][c]))))
+                                                 for c in ("tt", "ss", "rr", "rs")} for n in ph if n in smp}}
+    return out
+
+
 def pulsatile_compare(runs: dict) -> dict:
     """The pulsatile coupling comparison: every pcompare_* run (loose, Aitken) against the
     IQN-ILS pulsatile three-layer run with the same dt. Per window: iterations, the relative
@@ -746,6 +775,7 @@ def main(argv=None) -> int:
         data["compare"] = {**{k: v for k, v in data["compare"].items() if not k.startswith("pcompare")},
                            **pulsatile_compare(runs)}
         data["findings"] = findings(runs, data["compare"])
+        data["time_step_study"] = time_step_study(runs)
         tag = data["resolution"]
         write_tables(runs, tag)
         data["figures"] = [str(p) for p in figures(runs, tag)]
@@ -828,7 +858,7 @@ def main(argv=None) -> int:
             "geometry": {"R_lumen": ARCH.R, "h": ARCH.h, "Rc": ARCH.Rc, "L_a": ARCH.L_a, "L_d": ARCH.L_d,
                          "reading": "0.024 m = outer diameter, lumen radius 0.010 m (the seed's Eq. 35 moduli)"},
             "layer_moduli_Pa": dict(zip(("E_i", "E_m", "E_a"), layer_moduli(E_WALL, ARCH.h, ARCH.R))),
-            "table": table, "findings": F, "compare": compare,
+            "table": table, "findings": F, "compare": compare, "time_step_study": time_step_study(runs),
             "runs": {k: _strip({kk: vv for kk, vv in r.items()}) for k, r in runs.items()},
             "figures": [str(p) for p in figs], "total_wall_s": time.perf_counter() - t_all}
     runner.write_json(f"arch_{res}", _strip(data))

@@ -41,7 +41,7 @@ OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
 
 
 def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
-          root: str = "sinus"):
+          root: str = "sinus", max_it: int = 25):
     h_near, h_far, nr, nc, nt = P.LEVELS[level]
     fm, fft = M.fluid_mesh(h_near, h_far, root=root)
     fluid = FluidNS(fm, fft, rho=P.RHO, mu=P.ETA, dt=dt, inlet=None,
@@ -56,7 +56,7 @@ def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
     X, w = control_points_on_quads(quads, per_side)
     cpl = Coupling(PointLocator(fm), ComponentDofs.mixed_velocity(fluid.W, 3),
                    PointLocator(sm), leaf.dofs, X, w)
-    system = MonolithicValve(fluid, leaf, cpl, dt, NewtonOptions(max_it=25))
+    system = MonolithicValve(fluid, leaf, cpl, dt, NewtonOptions(max_it=max_it))
     verts = quads.reshape(-1, 3)
     Ev = evaluation_matrix(PointLocator(sm), leaf.dofs, verts, np.ones(len(verts)))
     return system, fluid, leaf, cpl, quads, Ev
@@ -225,8 +225,9 @@ def _closed_valve(rows):
                     leakage_abs_m3s=float(np.mean([r["leakage_sixth"]["abs"] for r in rs]) * 6),
                     contact_penetration_m=float(np.mean([r["contact_penetration"] for r in rs])))
     area = np.array([r["orifice_area_sixth"] for r in dia]) * 6
+    area_all = np.array([r["orifice_area_sixth"] for r in rows]) * 6
     return dict(t_end=dia[-1]["time"], diastole_steps=len(dia), dp=dia[-1]["dp"],
-                settled=bool(_area_settled(area, len(dia))),
+                settled=bool(_area_settled(area_all, len(dia))),
                 orifice_area_min_in_diastole_m2=float(area.min()),
                 max_contact_penetration_in_diastole_m=float(max(r["contact_penetration"] for r in dia)),
                 end=summary(dia[-1:]), last_steps_mean=summary(last))
@@ -241,13 +242,19 @@ def main(argv=None):
     ap.add_argument("--max-halvings", type=int, default=3,
                     help="step halvings tried when Newton fails (0: stop at the first failure)")
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
-    ap.add_argument("--pressure", default="seed", choices=sorted(P.PRESSURES),
+    ap.add_argument("--pressure", default="seed_rc", choices=sorted(P.PRESSURES),
                     help="p_lv - p_ao curve (params.py): the sine stand-in or the seed-shaped one")
     ap.add_argument("--root", default="sinus", choices=P.ROOTS,
                     help="fluid root: the Table 1 sinus bulge (params.py) or the straight cylinder")
     ap.add_argument("--diastole-steps", type=int, default=40,
                     help="at most this many steps after systole with dp held at its end-systolic "
                          "value, stopped when the orifice area stops falling (0: systole only)")
+    ap.add_argument("--newton-max-it", type=int, default=25)
+    ap.add_argument("--save-state", default="",
+                    help="write the state at the end of systole (npz) for --resume")
+    ap.add_argument("--resume", default="",
+                    help="start from a --save-state file (same level, root, per-side, pair, "
+                         "pressure; its systole rows are reused) and run the diastole only")
     ap.add_argument("--tag", default="",
                     help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")
     args = ap.parse_args(argv)
@@ -255,14 +262,26 @@ def main(argv=None):
     dpf = P.PRESSURES[args.pressure]
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
-    system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair, args.root)
+    system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair, args.root,
+                                                args.newton_max_it)
     t_build = time.perf_counter() - t0
     a0 = orifice_area(quads, Ev, leaf.z.x.array)
     leak = Leakage(quads, leaf, fluid, dt)
     rows = []
     failure = None
     area_hist = []
-    for n in range(1, args.steps + args.diastole_steps + 1):
+    n_start = 1
+    if args.resume:
+        st = np.load(args.resume, allow_pickle=False)
+        meta = json.loads(str(st["meta"]))
+        for k in ("level", "root", "per_side", "pair", "pressure", "steps"):
+            if meta[k] != getattr(args, k):
+                raise SystemExit(f"--resume: {k} is {meta[k]!r} in {args.resume}")
+        system._restore([st[k] for k in ("w", "w_n", "z", "z_n", "v_n", "lam")])
+        rows = meta["rows"]
+        area_hist = [r["orifice_area_sixth"] * 6 for r in rows]
+        n_start = args.steps + 1
+    for n in range(n_start, args.steps + args.diastole_steps + 1):
         t = n * dt
         phase = "systole" if n <= args.steps else "diastole"
         # diastole: the end-systolic pressure difference is held
@@ -278,7 +297,8 @@ def main(argv=None):
                          flow_rate_sixth=fluid.flux(P.TAG_OUTLET),
                          inflow_rate_sixth=-fluid.flux(P.TAG_INLET),
                          contact_plane_flux_sixth=fluid.flux(P.TAG_CONTACT),
-                         leakage_sixth=leak(system.dt),
+                         # the leaflet velocity of the last substep, if the step was split
+                         leakage_sixth=leak(dt / info.substeps), substeps=info.substeps,
                          newton=info.newton_iterations,
                          contact_penetration=contact_penetration(quads, Ev, leaf.z.x.array),
                          seconds=info.seconds,
@@ -292,6 +312,12 @@ def main(argv=None):
               f"{info.seconds:.1f}s dmax={rows[-1]['max_displacement'] * 1e3:.3f}mm "
               f"pen={rows[-1]['contact_penetration'] * 1e3:.3f}mm", flush=True)
         area_hist.append(rows[-1]["orifice_area_sixth"] * 6)
+        if n == args.steps and args.save_state:
+            snap = system._snapshot()
+            meta = dict(level=args.level, root=args.root, per_side=args.per_side, pair=args.pair,
+                        pressure=args.pressure, steps=args.steps, rows=rows)
+            np.savez(args.save_state, meta=json.dumps(meta),
+                     **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
         if phase == "diastole" and _area_settled(np.array(area_hist), n - args.steps):
             print(f"orifice area settled after {n - args.steps} diastole steps", flush=True)
             break
@@ -310,7 +336,9 @@ def main(argv=None):
         dt=dt, steps=len(rows), steps_requested=args.steps, failure=failure,
         diastole_steps_max=args.diastole_steps,
         max_halvings=args.max_halvings,
-        cpu_seconds_per_step=time.process_time() / max(1, len(rows)), build_seconds=t_build,
+        resumed_from=args.resume or None,
+        cpu_seconds_per_step=time.process_time() / max(1, len(rows) - (n_start - 1)),
+        build_seconds=t_build,
         seconds_per_step=float(sec.mean()), seconds_per_step_max=float(sec.max()),
         newton_iterations_per_step=dict(mean=float(its.mean()), max=int(its.max())),
         orifice_area_closed_m2=a0 * 6, orifice_area_max_m2=float(area.max()),

@@ -133,11 +133,61 @@ def dp_seed(t: float) -> float:
     return -DP_CLOSE * 0.5 * (1.0 - np.cos(np.pi * s))
 
 
-PRESSURES = {"sine": dp, "seed": dp_seed}
+# Recalibration for the valve's resistance (``dp_seed_rc``). The run with dp_seed reverses its
+# flow at 0.138 s, not near T_REV: the valve resists the flow, so less than the decelerating
+# impulse is needed to stop it. Lumped model of the 1/6 valve and its conduits (full-valve flow
+# Q [m^3/s]): L dQ/dt + R Q = dp(t), Q(0) = 0, i.e. Q(t) = (1/L) int_0^t exp(-k (t - s)) dp(s) ds
+# with k = R / L. The flow is zero again at T_REV if the two lobes' impulses, weighted with the
+# column's memory exp(-k (T_REV - s)), are equal:
+#   DP_DEC_RC = DP_ACC int_0^T_PEAK exp(-k (T_REV - s)) sin(pi s / T_PEAK) ds
+#               / int_T_PEAK^T_REV exp(-k (T_REV - s)) sin(pi (s - T_PEAK) / (T_REV - T_PEAK)) ds
+# (k = 0 gives back DP_DEC, the equal impulses). L and R are not chosen: they are the least
+# squares fit of dp_n = L (Q_n - Q_{n-1}) / dt + R Q_n over the steps up to the first flow
+# reversal of the default dp_seed run (sinus root, 2 x 2 points per face, seed level),
+# computed by ``python -m cases.valve_3d.calibrate build/bench/<that run>.json``.
+# The accelerating lobe and the closing ramp are those of dp_seed.
+# Fitted to the default dp_seed run with the sinus root (45 steps up to the reversal at
+# t = 0.135 s; rms residual 33 Pa): L = 1.422e5 Pa s^2/m^3, R = 1.057e6 Pa s/m^3, so
+# DP_DEC_RC = 134.4 Pa (DP_DEC = 270.8 Pa).
+L_FIT = 1.42198507e5
+R_FIT = 1.05716730e6
+
+
+def dp_dec_for_reversal(L: float, R: float, n: int = 64) -> float:
+    """DP_DEC_RC above (Gauss-Legendre quadrature, n points per lobe)."""
+    k = R / L
+    g, w = np.polynomial.legendre.leggauss(n)
+
+    def lobe(a, b):
+        s = a + 0.5 * (b - a) * (g + 1)
+        return 0.5 * (b - a) * np.sum(w * np.exp(-k * (T_REV - s)) * np.sin(np.pi * (s - a) / (b - a)))
+    return DP_ACC * lobe(0.0, T_PEAK) / lobe(T_PEAK, T_REV)
+
+
+def dp_seed_rc(t: float) -> float:
+    """dp_seed with the decelerating lobe recalibrated for the valve's resistance (above)."""
+    if T_PEAK < t <= T_REV:
+        return -dp_dec_for_reversal(L_FIT, R_FIT) * np.sin(np.pi * (t - T_PEAK) / (T_REV - T_PEAK))
+    return dp_seed(t)
+
+
+def lumped_flow(dp_fun, L: float, R: float, t_end: float, n: int = 4000):
+    """Q(t) of L dQ/dt + R Q = dp(t), Q(0) = 0 (backward Euler, n steps): times, flow."""
+    t = np.linspace(0.0, t_end, n + 1)
+    q = np.zeros(n + 1)
+    h = t_end / n
+    for i in range(1, n + 1):
+        q[i] = (L * q[i - 1] + h * dp_fun(t[i])) / (L + h * R)
+    return t, q
+
+
+PRESSURES = {"sine": dp, "seed": dp_seed, "seed_rc": dp_seed_rc}
 PRESSURE_TEXT = {
     "sine": "p_lv - p_ao = 300 Pa sin(2 pi t / 0.3 s) (params.py)",
     "seed": "p_lv - p_ao = dp_seed(t): accelerating / decelerating / closing lobes built from the "
             "seed's stated times (params.py), not digitised from its Fig. 6",
+    "seed_rc": "dp_seed with its decelerating lobe recalibrated for the valve's resistance: "
+               "lumped L dQ/dt + R Q = dp fitted to the dp_seed run, Q(T_REV) = 0 (params.py)",
 }
 
 LEVELS = {

@@ -56,6 +56,7 @@ class StepInfo:
     seconds: float
     seconds_linear: float
     converged: bool
+    substeps: int = 1
 
 
 @dataclass
@@ -170,6 +171,7 @@ class MonolithicValve:
         t_lin = 0.0
         converged = False
         res = np.inf
+        log = []  # (|R|, |du|/|u|, |dd|/|d|) per iteration, reported if Newton fails
         for it in range(1, self.opts.max_it + 1):
             R, J = self.residual_and_jacobian()
             res = float(np.linalg.norm(R))
@@ -187,6 +189,7 @@ class MonolithicValve:
             dd = np.linalg.norm(dx[nf:nf + ns]) / max(np.linalg.norm(self.leaflets.z.x.array), 1e-30)
             if np.linalg.norm(dx[nf:nf + ns]) < 1e-14:
                 dd = 0.0
+            log.append((res, du, dd))
             if max(du, dd) < self.opts.rtol:
                 converged = True
                 break
@@ -194,7 +197,9 @@ class MonolithicValve:
         self.leaflets.z.x.scatter_forward()
         info = StepInfo(t_new, it, res, time.perf_counter() - t0, t_lin, converged)
         if not converged:
-            raise RuntimeError(f"Newton did not converge at t={t_new:.4g} (|R|={res:.3e})")
+            tail = "; ".join(f"{a:.2e}/{b:.1e}/{c:.1e}" for a, b, c in log[-6:])
+            raise RuntimeError(f"Newton did not converge at t={t_new:.4g} (|R|={res:.3e}; "
+                               f"last |R|/du/dd: {tail})")
         self.leaflets.accept(self.dt)
         self.history.append(info)
         return info
@@ -228,7 +233,7 @@ class MonolithicValve:
                 self.set_dt(dt0)
                 return StepInfo(t_new, sum(i.newton_iterations for i in infos), infos[-1].residual,
                                 sum(i.seconds for i in infos), sum(i.seconds_linear for i in infos),
-                                True)
+                                True, n)
             except RuntimeError:
                 self._restore(snap)
                 if h == max_halvings:

@@ -6,7 +6,9 @@
     python -m cases.valve_3d.bench --pressure sine --per-side 1 --tag sine_ps1   # the older setup
     python -m cases.valve_3d.bench --root straight --diastole-steps 0              # straight root
 
-Defaults: the sinus root (params.py), the seed-shaped pressure stand-in (params.dp_seed), 2 x 2
+Defaults: the sinus root (params.py), the seed-shaped pressure stand-in with its decelerating
+lobe recalibrated for the valve's resistance (params.dp_seed_rc; ``--pressure seed`` is the
+uncalibrated one), 2 x 2
 control points per leaflet face, and after the 100 systole steps up to 40 steps of early
 diastole with the end-systolic pressure difference held (same dt), stopped as soon as the
 orifice area stops falling (``--diastole-steps``; criterion in ``_area_settled``). The json's

@@ -30,7 +30,8 @@ Reductions (stated, not hidden):
   z_a(theta) = h_c (theta / 60 deg)^2 from the base (theta = 0, z = 0) to the commissure
   (theta = 60 deg, z = h_c); the free edge lies in the contact plane at z = h_c; a small
   central hole rho < 0.05 r is left open (degenerate cells at the axis avoided);
-- driving pressures: the seed's Fig. 6 curves are not tabulated in the text, so the
+- driving pressures (``PRESSURES``): ``seed`` (dp_seed) and ``seed_rc`` (dp_seed_rc, the
+  bench's default) below; the older ``sine``: the seed's Fig. 6 curves are not tabulated, so the
   transvalvular difference p_lv - p_ao = DP sin(2 pi t / T_SYS) over one systole
   T_SYS = 0.3 s (opening half, then reversal that closes the valve), applied as an inlet
   traction with the outlet at p_ao = 0 (only the difference drives an incompressible flow);

@@ -323,6 +323,15 @@ def main(argv=None):
         if phase == "diastole" and _area_settled(np.array(area_hist), n - args.steps):
             print(f"orifice area settled after {n - args.steps} diastole steps", flush=True)
             break
+    if not rows:  # the first step failed: record the sizes and the failure, nothing else
+        OUT.mkdir(parents=True, exist_ok=True)
+        res = dict(level=args.level, root=args.root, fluid_pair=args.pair, per_side=args.per_side,
+                   pressure=args.pressure, failure=failure, steps=0,
+                   dofs=dict(fluid=fluid.ndofs, leaflet=leaf.ndofs, multipliers=cpl.nrows,
+                             contact_plane_constraints=system.nb, total=system.ndofs))
+        (OUT / f"{name}.json").write_text(json.dumps(res, indent=1))
+        print(json.dumps(res))
+        return
     sec = np.array([r["seconds"] for r in rows])
     its = np.array([r["newton"] for r in rows])
     area = np.array([r["orifice_area_sixth"] for r in rows]) * 6

@@ -89,8 +89,9 @@ def instant_roles(times: dict, t_end: float, dt: float, pending) -> tuple[list, 
 
 def interpolate_snapshot(a: dict, b: dict, t: float) -> dict:
     """The stress snapshot at time t, a.t <= t <= b.t, linear in time between the snapshots of
-    two consecutive windows (the coupled solution is piecewise linear in time between windows
-    at the order of the time scheme). Keeps both window times in ``bracket`` and the
+    two consecutive windows (second-order accurate in dt, the order of the wall's Newmark
+    scheme; exact for a quasi-static linear wall under a load linear in time). Keeps both
+    window times in ``bracket`` and the
     bracketing windows' ascending-aorta pressures in ``p_asc_bracket``, so a reader sees how
     fast the sample moves."""
     w = (t - a["t"]) / (b["t"] - a["t"])

@@ -251,6 +251,9 @@ def main(argv=None):
     ap.add_argument("--diastole-steps", type=int, default=40,
                     help="at most this many steps after systole with dp held at its end-systolic "
                          "value, stopped when the orifice area stops falling (0: systole only)")
+    ap.add_argument("--no-settle", action="store_true",
+                    help="run all --diastole-steps (do not stop when the orifice area settles): "
+                         "to see whether the backflow decays once the area has stopped falling")
     ap.add_argument("--newton-max-it", type=int, default=25)
     ap.add_argument("--save-state", default="",
                     help="write the state at the end of systole (npz) for --resume")
@@ -320,7 +323,7 @@ def main(argv=None):
                         pressure=args.pressure, steps=args.steps, rows=rows)
             np.savez(args.save_state, meta=json.dumps(meta),
                      **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
-        if phase == "diastole" and _area_settled(np.array(area_hist), n - args.steps):
+        if phase == "diastole" and not args.no_settle and _area_settled(np.array(area_hist), n - args.steps):
             print(f"orifice area settled after {n - args.steps} diastole steps", flush=True)
             break
     if not rows:  # the first step failed: record the sizes and the failure, nothing else

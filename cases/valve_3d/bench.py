@@ -245,7 +245,8 @@ def main(argv=None):
                     help="step halvings tried when Newton fails (0: stop at the first failure)")
     ap.add_argument("--pair", default="taylor_hood", choices=("taylor_hood", "crouzeix_raviart"))
     ap.add_argument("--pressure", default="seed_rc", choices=sorted(P.PRESSURES),
-                    help="p_lv - p_ao curve (params.py): the sine stand-in or the seed-shaped one")
+                    help="p_lv - p_ao curve (params.py): the sine stand-in, the seed-shaped one (seed) or the "
+                         "seed-shaped one recalibrated for the valve's resistance (seed_rc, default)")
     ap.add_argument("--root", default="sinus", choices=P.ROOTS,
                     help="fluid root: the Table 1 sinus bulge (params.py) or the straight cylinder")
     ap.add_argument("--diastole-steps", type=int, default=40,

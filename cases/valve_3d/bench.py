@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -43,10 +44,12 @@ OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
 
 
 def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
-          root: str = "sinus", max_it: int = 25):
+          root: str = "sinus", max_it: int = 25, fixed: bool = False, rho_f: float = P.RHO):
+    """The coupled 1/6 valve. ``fixed``: the leaflet held in its stress-free closed shape (every
+    leaflet dof Dirichlet; the held-closed study, closed.py); ``rho_f = 0``: Stokes flow."""
     h_near, h_far, nr, nc, nt = P.LEVELS[level]
     fm, fft = M.fluid_mesh(h_near, h_far, root=root)
-    fluid = FluidNS(fm, fft, rho=P.RHO, mu=P.ETA, dt=dt, inlet=None,
+    fluid = FluidNS(fm, fft, rho=rho_f, mu=P.ETA, dt=dt, inlet=None,
                     walls=[P.TAG_WALL], outlet=P.TAG_OUTLET, inlet_traction=P.TAG_INLET,
                     extra_zero=[(1, P.TAG_SYM)],
                     normal_zero=[(P.TAG_CONTACT, (-np.sin(P.THETA_C), np.cos(P.THETA_C), 0.0))],
@@ -54,7 +57,7 @@ def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
     sm, sft, quads = M.leaflet_mesh(nr, nc, nt)
     leaf = Leaflets(sm, sft, clamped=P.TAG_CLAMP, dt=dt, model="incompressible", G=P.G,
                     rho=P.RHO, inertia=True, extra_zero=[(1, P.TAG_LSYM)],
-                    quadrature_degree=4)
+                    quadrature_degree=4, fixed=fixed)
     X, w = control_points_on_quads(quads, per_side)
     cpl = Coupling(PointLocator(fm), ComponentDofs.mixed_velocity(fluid.W, 3),
                    PointLocator(sm), leaf.dofs, X, w)
@@ -111,6 +114,26 @@ def contact_penetration(quads, Ev, z) -> float:
     x = deformed_face(quads, Ev, z).reshape(-1, 3)
     n = np.array([-np.sin(P.THETA_C), np.cos(P.THETA_C)])
     return float(max(0.0, (x[:, :2] @ n).max()))
+
+
+def coaptation(quads, Ev, z) -> dict:
+    """Where the remaining orifice of a closing valve is (1/6 valve, m, m^2):
+    ``tip_radius``, the smallest radius of the deformed ventricular face (0.6 mm for the
+    stress-free leaflet, whose central hole it bounds); ``free_edge_gap``, the largest distance
+    of the free edge (the face vertices in the contact plane theta = 60 deg of the reference)
+    from that plane (0 where it touches or passes it: the neighbouring leaflet's mirror image);
+    ``orifice_central_sixth``, the uncovered part of the cross-section within rho < R / 4."""
+    ref = quads.reshape(-1, 3)
+    x = deformed_face(quads, Ev, z).reshape(-1, 3)
+    edge = np.abs(np.arctan2(ref[:, 1], ref[:, 0]) - P.THETA_C) < 1e-9
+    n = np.array([-np.sin(P.THETA_C), np.cos(P.THETA_C)])
+    xq = x.reshape(quads.shape)[..., :2]
+    a, b, c, d = xq[:, 0], xq[:, 1], xq[:, 2], xq[:, 3]
+    central = np.hypot(GRID[:, 0], GRID[:, 1]) < P.R / 4
+    covered = _in_triangles(GRID[central], np.vstack([a, a]), np.vstack([b, c]), np.vstack([c, d]))
+    return dict(tip_radius=float(np.hypot(x[:, 0], x[:, 1]).min()),
+                free_edge_gap=float(max(0.0, -(x[edge, :2] @ n).min())),
+                orifice_central_sixth=float((~covered).sum() * CELL_AREA))
 
 
 class Leakage:
@@ -225,7 +248,11 @@ def _closed_valve(rows):
                     backflow_m3s=float(q), backflow_through_leaflet_m3s=float(leak),
                     backflow_through_orifice_m3s=float(q - leak),
                     leakage_abs_m3s=float(np.mean([r["leakage_sixth"]["abs"] for r in rs]) * 6),
-                    contact_penetration_m=float(np.mean([r["contact_penetration"] for r in rs])))
+                    contact_penetration_m=float(np.mean([r["contact_penetration"] for r in rs])),
+                    **{k: float(np.mean([r[k] for r in rs])) for k in ("tip_radius", "free_edge_gap")
+                       if k in rs[-1]},
+                    **({"orifice_central_m2": float(np.mean([r["orifice_central_sixth"] for r in rs]) * 6)}
+                       if "orifice_central_sixth" in rs[-1] else {}))
     area = np.array([r["orifice_area_sixth"] for r in dia]) * 6
     area_all = np.array([r["orifice_area_sixth"] for r in rows]) * 6
     return dict(t_end=dia[-1]["time"], diastole_steps=len(dia), dp=dia[-1]["dp"],
@@ -255,17 +282,28 @@ def main(argv=None):
     ap.add_argument("--no-settle", action="store_true",
                     help="run all --diastole-steps (do not stop when the orifice area settles): "
                          "to see whether the backflow decays once the area has stopped falling")
+    ap.add_argument("--dp-close", type=float, default=P.DP_CLOSE,
+                    help="closing ramp's end value [Pa] of the seed and seed_rc curves (held in "
+                         "diastole); it acts only after T_REV = 0.185 s")
     ap.add_argument("--newton-max-it", type=int, default=25)
     ap.add_argument("--save-state", default="",
-                    help="write the state at the end of systole (npz) for --resume")
+                    help="write the state after step --save-step (npz) for --resume")
+    ap.add_argument("--save-step", type=int, default=0,
+                    help="step after which --save-state writes (default: the last systole step)")
     ap.add_argument("--resume", default="",
                     help="start from a --save-state file (same level, root, per-side, pair, "
-                         "pressure; its systole rows are reused) and run the diastole only")
+                         "pressure, and --dp-close unless it was saved before T_REV; its rows "
+                         "are reused) and run on from the step after it")
     ap.add_argument("--tag", default="",
                     help="writes valve3d_<tag>.json/.png instead of valve3d.json/.png")
     args = ap.parse_args(argv)
     name = f"valve3d_{args.tag}" if args.tag else "valve3d"
+    if args.pressure == "sine" and args.dp_close != P.DP_CLOSE:
+        raise SystemExit("--dp-close: the sine curve has no closing ramp")
     dpf = P.PRESSURES[args.pressure]
+    if args.pressure != "sine":
+        dpf = partial(dpf, dp_close=args.dp_close)
+    save_step = args.save_step or args.steps
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
     system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair, args.root,
@@ -283,10 +321,14 @@ def main(argv=None):
         for k in ("level", "root", "per_side", "pair", "pressure", "steps"):
             if meta[k] != getattr(args, k):
                 raise SystemExit(f"--resume: {k} is {meta[k]!r} in {args.resume}")
-        system._restore([st[k] for k in ("w", "w_n", "z", "z_n", "v_n", "lam")])
         rows = meta["rows"]
+        saved_close = meta.get("dp_close", P.DP_CLOSE)
+        if saved_close != args.dp_close and rows[-1]["time"] > P.T_REV:
+            raise SystemExit(f"--resume: dp_close is {saved_close} in {args.resume}, saved after "
+                             f"T_REV = {P.T_REV} s, where the closing ramp already acted")
+        system._restore([st[k] for k in ("w", "w_n", "z", "z_n", "v_n", "lam")])
         area_hist = [r["orifice_area_sixth"] * 6 for r in rows]
-        n_start = args.steps + 1
+        n_start = len(rows) + 1
     for n in range(n_start, args.steps + args.diastole_steps + 1):
         t = n * dt
         phase = "systole" if n <= args.steps else "diastole"
@@ -307,6 +349,7 @@ def main(argv=None):
                          leakage_sixth=leak(dt / info.substeps), substeps=info.substeps,
                          newton=info.newton_iterations,
                          contact_penetration=contact_penetration(quads, Ev, leaf.z.x.array),
+                         **coaptation(quads, Ev, leaf.z.x.array),
                          seconds=info.seconds,
                          max_displacement=float(np.abs(leaf.z.x.array * leaf.disp_mask).max())))
         print(f"t={t:.4f} dp={dpn:7.1f} area={rows[-1]['orifice_area_sixth'] * 6e6:7.2f} mm^2 "
@@ -316,12 +359,14 @@ def main(argv=None):
               f"leak={rows[-1]['leakage_sixth']['abs'] * 6e6:.2f}/{rows[-1]['leakage_sixth']['net'] * 6e6:.2f} "
               f"newton={info.newton_iterations} "
               f"{info.seconds:.1f}s dmax={rows[-1]['max_displacement'] * 1e3:.3f}mm "
-              f"pen={rows[-1]['contact_penetration'] * 1e3:.3f}mm", flush=True)
+              f"pen={rows[-1]['contact_penetration'] * 1e3:.3f}mm "
+              f"tip={rows[-1]['tip_radius'] * 1e3:.2f}mm gap={rows[-1]['free_edge_gap'] * 1e3:.2f}mm",
+              flush=True)
         area_hist.append(rows[-1]["orifice_area_sixth"] * 6)
-        if n == args.steps and args.save_state:
+        if n == save_step and args.save_state:
             snap = system._snapshot()
             meta = dict(level=args.level, root=args.root, per_side=args.per_side, pair=args.pair,
-                        pressure=args.pressure, steps=args.steps, rows=rows)
+                        pressure=args.pressure, dp_close=args.dp_close, steps=args.steps, rows=rows)
             np.savez(args.save_state, meta=json.dumps(meta),
                      **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
         if phase == "diastole" and not args.no_settle and _area_settled(np.array(area_hist), n - args.steps):
@@ -366,6 +411,7 @@ def main(argv=None):
         max_contact_plane_flux_m3s=float(max(abs(r["contact_plane_flux_sixth"]) for r in rows) * 6),
         **_phases(rows, area),
         pressure=args.pressure, pressure_curve=P.PRESSURE_TEXT[args.pressure],
+        dp_close=args.dp_close if args.pressure != "sine" else None,
         series=rows)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / f"{name}.json").write_text(json.dumps(res, indent=1))

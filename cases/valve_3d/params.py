@@ -124,14 +124,15 @@ DP_DEC = DP_ACC * T_PEAK / (T_REV - T_PEAK)
 DP_CLOSE = 400.0
 
 
-def dp_seed(t: float) -> float:
-    """p_lv - p_ao [Pa], the stand-in for the seed's Fig. 6 curves (see above)."""
+def dp_seed(t: float, dp_close: float = DP_CLOSE) -> float:
+    """p_lv - p_ao [Pa], the stand-in for the seed's Fig. 6 curves (see above); ``dp_close``
+    is the closing ramp's end value (the bench's ``--dp-close``; it acts only after T_REV)."""
     if t <= T_PEAK:
         return DP_ACC * np.sin(np.pi * t / T_PEAK)
     if t <= T_REV:
         return -DP_DEC * np.sin(np.pi * (t - T_PEAK) / (T_REV - T_PEAK))
     s = min(1.0, (t - T_REV) / (T_SYS - T_REV))
-    return -DP_CLOSE * 0.5 * (1.0 - np.cos(np.pi * s))
+    return -dp_close * 0.5 * (1.0 - np.cos(np.pi * s))
 
 
 # Recalibration for the valve's resistance (``dp_seed_rc``). The run with dp_seed reverses its
@@ -165,11 +166,11 @@ def dp_dec_for_reversal(L: float, R: float, n: int = 64) -> float:
     return DP_ACC * lobe(0.0, T_PEAK) / lobe(T_PEAK, T_REV)
 
 
-def dp_seed_rc(t: float) -> float:
+def dp_seed_rc(t: float, dp_close: float = DP_CLOSE) -> float:
     """dp_seed with the decelerating lobe recalibrated for the valve's resistance (above)."""
     if T_PEAK < t <= T_REV:
         return -dp_dec_for_reversal(L_FIT, R_FIT) * np.sin(np.pi * (t - T_PEAK) / (T_REV - T_PEAK))
-    return dp_seed(t)
+    return dp_seed(t, dp_close)
 
 
 def lumped_flow(dp_fun, L: float, R: float, t_end: float, n: int = 4000):

@@ -41,7 +41,7 @@ class Leaflets:
     """All leaflets of a case on one (possibly disconnected) reference mesh.
 
     ``clamped``: facet tag(s) where the leaflet is fixed to the wall (d = 0); ``fixed=True`` holds
-    the whole leaflet in place (every displacement dof Dirichlet: the held-leaflet check)."""
+    the whole leaflet in place (every dof Dirichlet: the held-leaflet checks)."""
 
     def __init__(self, mesh, facet_tags, clamped, dt: float, model: str = "neohookean",
                  E: float | None = None, nu: float | None = None, G: float | None = None,
@@ -119,9 +119,9 @@ class Leaflets:
             return fem.dirichletbc(z0, dofs_of(sub))
 
         self.bcs = []
-        if fixed:
-            self.bcs.append(bc_on(self.Vd, Vc, lambda V: fem.locate_dofs_geometrical(
-                V, lambda x: np.full(x.shape[1], True))))
+        if fixed:  # every dof, the pressure of the mixed model included (its block would be 0)
+            n_all = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
+            self.bcs.append(fem.dirichletbc(fem.Function(self.W), np.arange(n_all, dtype=np.int32)))
         else:
             tags = clamped if isinstance(clamped, (list, tuple)) else [clamped]
             for tag in tags:

@@ -1,0 +1,57 @@
+"""The closed 3-D valve (cases/valve_3d): the coaptation measures of the bench, and the flow
+through the leaflet held shut in its stress-free closed shape (cases/valve_3d/closed.py), Stokes
+on the seed-level sinus mesh with 2 x 2 control points per leaflet face. docs/valve.md, "Flow
+through the held closed valve", has the full density study these pin."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+pytest.importorskip("dolfinx_solver")
+from cases.valve_3d import bench as B  # noqa: E402
+from cases.valve_3d import closed as C  # noqa: E402
+from cases.valve_3d import mesh as M  # noqa: E402
+from cases.valve_3d import params as P  # noqa: E402
+
+
+def _reference_quads():
+    _, _, nr, nc, nt = P.LEVELS["seed"]
+    return M.leaflet_mesh(nr, nc, nt)[2]
+
+
+def test_coaptation_measures_of_the_closed_and_a_rotated_leaflet():
+    """Stress-free leaflet: the tip bounds the central hole (radius RHO0 r), the free edge lies
+    in the contact plane, and the uncovered centre is the hole (to the 160 x 160 sampling grid,
+    cell 0.075 mm). Rotated rigidly about the axis by -delta: the free edge leaves the plane by
+    r_max sin(delta) exactly, and the uncovered centre grows by the wedge that opens there."""
+    quads = _reference_quads()
+    Ev = sp.identity(quads.size, format="csr")
+    c = B.coaptation(quads, Ev, np.zeros(quads.size))
+    hole = 0.5 * P.THETA_C * (P.RHO0 * P.R) ** 2
+    assert c["tip_radius"] == pytest.approx(P.RHO0 * P.R, rel=1e-12)
+    assert c["free_edge_gap"] < 1e-15
+    assert c["orifice_central_sixth"] == pytest.approx(hole, rel=0.1)
+    delta = np.radians(2.0)
+    x = quads.reshape(-1, 3)
+    rot = np.array([[np.cos(delta), np.sin(delta), 0], [-np.sin(delta), np.cos(delta), 0], [0, 0, 1]])
+    c2 = B.coaptation(quads, Ev, (x @ rot.T - x).ravel())
+    r_edge = np.hypot(x[:, 0], x[:, 1]).max()
+    assert c2["free_edge_gap"] == pytest.approx(r_edge * np.sin(delta), rel=1e-9)
+    wedge = 0.5 * delta * (P.R / 4) ** 2 - 0.5 * delta * (P.RHO0 * P.R) ** 2
+    assert c2["orifice_central_sixth"] - c["orifice_central_sixth"] == pytest.approx(wedge, rel=0.15)
+
+
+@pytest.mark.dolfinx
+@pytest.mark.parametrize("pair, most, least", [("crouzeix_raviart", 0.005, 0.0),
+                                               ("taylor_hood", 0.2, 0.05)])
+def test_held_closed_valve_backflow(pair, most, least):
+    """Held shut under a reversed pressure difference, the valve passes (fraction of the Stokes
+    backflow through the same wedge without a leaflet): Crouzeix-Raviart 0.24 %, all of it
+    through the leaflet between the control points (the face integral accounts for it to 15 %);
+    Taylor-Hood 9.6 %, as in 2-D a leak its weakly divergence-free velocity lets through."""
+    st = C.stokes_study([2], [pair])[0]
+    assert "failure" not in st
+    assert least < st["backflow_fraction"] < most
+    assert abs(st["through_hole"]) < 0.01 * st["backflow"]
+    if pair == "crouzeix_raviart":
+        assert abs(st["unaccounted"]) < 0.15 * st["backflow"]

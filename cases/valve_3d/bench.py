@@ -43,10 +43,27 @@ from . import params as P
 OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
 
 
+# A control point may pass the contact plane by the contact penalty's penetration (microns) or,
+# without contact, by the free edge's overshoot; within this distance of the fluid mesh it is
+# evaluated in its closest cell (PointLocator), beyond it the step fails.
+FLUID_LOCATOR_TOLERANCE = 1e-5
+
+
+def contact_planes(kappa: float):
+    """Leaflet contact (Leaflets ``contact``) with the neighbouring leaflet's mirror image, the
+    contact plane theta = 60 deg, and with the symmetry plane y = 0 (the leaflet's own mirror
+    image); penalty kappa [Pa/m]. None for kappa = 0."""
+    if not kappa:
+        return ()
+    return [((-np.sin(P.THETA_C), np.cos(P.THETA_C), 0.0), 0.0, kappa), ((0.0, -1.0, 0.0), 0.0, kappa)]
+
+
 def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
-          root: str = "sinus", max_it: int = 25, fixed: bool = False, rho_f: float = P.RHO):
+          root: str = "sinus", max_it: int = 25, fixed: bool = False, rho_f: float = P.RHO,
+          contact_kappa: float = 0.0):
     """The coupled 1/6 valve. ``fixed``: the leaflet held in its stress-free closed shape (every
-    leaflet dof Dirichlet; the held-closed study, closed.py); ``rho_f = 0``: Stokes flow."""
+    leaflet dof Dirichlet; the held-closed study, closed.py); ``rho_f = 0``: Stokes flow;
+    ``contact_kappa`` > 0: leaflet-leaflet contact by a penalty (``contact_planes``)."""
     h_near, h_far, nr, nc, nt = P.LEVELS[level]
     fm, fft = M.fluid_mesh(h_near, h_far, root=root)
     fluid = FluidNS(fm, fft, rho=rho_f, mu=P.ETA, dt=dt, inlet=None,
@@ -57,9 +74,9 @@ def build(level: str, dt: float, per_side: int = 1, pair: str = "taylor_hood",
     sm, sft, quads = M.leaflet_mesh(nr, nc, nt)
     leaf = Leaflets(sm, sft, clamped=P.TAG_CLAMP, dt=dt, model="incompressible", G=P.G,
                     rho=P.RHO, inertia=True, extra_zero=[(1, P.TAG_LSYM)],
-                    quadrature_degree=4, fixed=fixed)
+                    quadrature_degree=4, fixed=fixed, contact=contact_planes(contact_kappa))
     X, w = control_points_on_quads(quads, per_side)
-    cpl = Coupling(PointLocator(fm), ComponentDofs.mixed_velocity(fluid.W, 3),
+    cpl = Coupling(PointLocator(fm, FLUID_LOCATOR_TOLERANCE), ComponentDofs.mixed_velocity(fluid.W, 3),
                    PointLocator(sm), leaf.dofs, X, w)
     system = MonolithicValve(fluid, leaf, cpl, dt, NewtonOptions(max_it=max_it))
     verts = quads.reshape(-1, 3)
@@ -285,6 +302,9 @@ def main(argv=None):
     ap.add_argument("--dp-close", type=float, default=P.DP_CLOSE,
                     help="closing ramp's end value [Pa] of the seed and seed_rc curves (held in "
                          "diastole); it acts only after T_REV = 0.185 s")
+    ap.add_argument("--contact", type=float, default=0.0, metavar="KAPPA",
+                    help="leaflet-leaflet contact (with the contact and symmetry planes) by a "
+                         "penalty KAPPA [Pa/m], e.g. 1e9 (0: none, as in the seed)")
     ap.add_argument("--newton-max-it", type=int, default=25)
     ap.add_argument("--save-state", default="",
                     help="write the state after step --save-step (npz) for --resume")
@@ -307,7 +327,7 @@ def main(argv=None):
     dt = P.T_SYS / P.STEPS
     t0 = time.perf_counter()
     system, fluid, leaf, cpl, quads, Ev = build(args.level, dt, args.per_side, args.pair, args.root,
-                                                args.newton_max_it)
+                                                args.newton_max_it, contact_kappa=args.contact)
     t_build = time.perf_counter() - t0
     a0 = orifice_area(quads, Ev, leaf.z.x.array)
     leak = Leakage(quads, leaf, fluid, dt)
@@ -318,8 +338,8 @@ def main(argv=None):
     if args.resume:
         st = np.load(args.resume, allow_pickle=False)
         meta = json.loads(str(st["meta"]))
-        for k in ("level", "root", "per_side", "pair", "pressure", "steps"):
-            if meta[k] != getattr(args, k):
+        for k in ("level", "root", "per_side", "pair", "pressure", "steps", "contact"):
+            if meta.get(k, 0.0 if k == "contact" else None) != getattr(args, k):
                 raise SystemExit(f"--resume: {k} is {meta[k]!r} in {args.resume}")
         rows = meta["rows"]
         saved_close = meta.get("dp_close", P.DP_CLOSE)
@@ -366,7 +386,8 @@ def main(argv=None):
         if n == save_step and args.save_state:
             snap = system._snapshot()
             meta = dict(level=args.level, root=args.root, per_side=args.per_side, pair=args.pair,
-                        pressure=args.pressure, dp_close=args.dp_close, steps=args.steps, rows=rows)
+                        pressure=args.pressure, dp_close=args.dp_close, contact=args.contact,
+                        steps=args.steps, rows=rows)
             np.savez(args.save_state, meta=json.dumps(meta),
                      **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
         if phase == "diastole" and not args.no_settle and _area_settled(np.array(area_hist), n - args.steps):
@@ -412,6 +433,7 @@ def main(argv=None):
         **_phases(rows, area),
         pressure=args.pressure, pressure_curve=P.PRESSURE_TEXT[args.pressure],
         dp_close=args.dp_close if args.pressure != "sine" else None,
+        contact_kappa=args.contact,
         series=rows)
     OUT.mkdir(parents=True, exist_ok=True)
     (OUT / f"{name}.json").write_text(json.dumps(res, indent=1))

@@ -139,19 +139,26 @@ def stokes_study(per_side_list, pairs, level="seed", root="sinus"):
 
 
 def navier_stokes_held(per_side: int, pair="taylor_hood", level="seed", root="sinus",
-                       max_steps: int = 40, tol: float = 1e-3, dt_max: float = 0.2):
+                       max_steps: int = 80, tol: float = 1e-3, dt_max: float = 0.012):
     """Backflow through the held shut valve under dp = DP_HELD, Navier-Stokes, to the steady
-    state. From rest with the bench's dt = 3 ms, then the step doubles up to dt_max (backward
-    Euler as a pseudo-time continuation: the steady state does not depend on the steps, and the
-    time constant L / R of a nearly shut valve, up to a second, would take hundreds of real
-    steps); steady when the backflow changes by less than ``tol`` over one step."""
+    state. From rest with the bench's dt = 3 ms, then the step doubles up to dt_max (the steady
+    state does not depend on the steps, and the time constant L / R of a leaking valve, up to a
+    second, would take hundreds of 3 ms steps; with dt = 48 ms Newton stagnated, TH m = 1);
+    steady when the backflow changes by less than ``tol`` over one step. A Newton failure is
+    recorded with the last converged state."""
     dt0 = P.T_SYS / P.STEPS
     system, fluid, leaf, cpl, quads, _ = build(level, dt0, per_side, pair, root, fixed=True)
     leak, hole = Leakage(quads, leaf, fluid, dt0), HoleFlux(fluid)
     fluid.p_in.value = DP_HELD
     hist, q_prev, t, dt, t0 = [], None, 0.0, dt0, time.perf_counter()
+    failure = None
     for n in range(1, max_steps + 1):
-        info = system.step_adaptive(t + dt, t)
+        try:
+            info = system.step_adaptive(t + dt, t)
+        except RuntimeError as e:
+            failure = dict(t=t + dt, error=str(e))
+            print(f"NS {pair} m={per_side}: stopped ({e})", flush=True)
+            break
         t += dt
         s = _split(fluid, leak, hole)
         hist.append(dict(time=t, dt=dt, newton=info.newton_iterations, **s))
@@ -163,10 +170,11 @@ def navier_stokes_held(per_side: int, pair="taylor_hood", level="seed", root="si
         q_prev = s["backflow"]
         dt = min(2 * dt, dt_max)
     return dict(pair=pair, per_side=per_side, control_points=cpl.N, fluid_dofs=fluid.ndofs,
-                dp=DP_HELD, steps=len(hist), steady=len(hist) < max_steps,
+                dp=DP_HELD, steps=len(hist), failure=failure,
+                steady=failure is None and len(hist) < max_steps,
                 seconds=time.perf_counter() - t0,
-                **{k: hist[-1][k] for k in ("backflow", "through_leaflet", "through_hole",
-                                            "unaccounted", "through_leaflet_abs")},
+                **({k: hist[-1][k] for k in ("backflow", "through_leaflet", "through_hole",
+                                             "unaccounted", "through_leaflet_abs")} if hist else {}),
                 series=hist)
 
 
@@ -174,7 +182,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--per-side", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--pairs", nargs="+", default=["taylor_hood", "crouzeix_raviart"])
-    ap.add_argument("--ns-per-side", type=int, nargs="*", default=[1, 2],
+    ap.add_argument("--ns-per-side", type=int, nargs="*", default=[2],
                     help="densities of the Navier-Stokes runs (none: skip them)")
     ap.add_argument("--ns-pairs", nargs="*", default=["taylor_hood", "crouzeix_raviart"])
     args = ap.parse_args(argv)

@@ -62,10 +62,17 @@ class ComponentDofs:
 
 
 class PointLocator:
-    """Cell search and pull-back on one mesh (fluid background or leaflet reference mesh)."""
+    """Cell search and pull-back on one mesh (fluid background or leaflet reference mesh).
 
-    def __init__(self, mesh):
+    ``tolerance`` [length]: a point outside the mesh by at most this distance is taken in its
+    closest cell, with reference coordinates just outside it (the cell's polynomials extended;
+    e.g. a leaflet pressed against a contact plane by a penalty, whose control points pass the
+    plane by the penalty's penetration p / kappa, microns). 0: every point must be inside."""
+
+    def __init__(self, mesh, tolerance: float = 0.0):
         self.mesh = mesh
+        self.tolerance = float(tolerance)
+        self._midpoints = None
         self.tdim = mesh.topology.dim
         self.gdim = mesh.geometry.dim
         self.tree = geometry.bb_tree(mesh, self.tdim)
@@ -83,13 +90,30 @@ class PointLocator:
         ref = np.empty((len(points), self.tdim))
         for k in range(len(points)):
             links = coll.links(k)
-            if len(links) == 0:
+            c = links[0] if len(links) else self._closest_within_tolerance(p3[k])
+            if c < 0:
                 raise RuntimeError(f"control point {points[k]} lies outside the mesh")
-            c = links[0]
             cells[k] = c
             cg = self.x[self.gdofs[c], : self.gdim]
             ref[k] = self.cmap.pull_back(points[k : k + 1], cg)[0]
         return cells, ref
+
+    def _closest_within_tolerance(self, p: np.ndarray) -> int:
+        """The closest cell if p lies within ``tolerance`` of it, else -1."""
+        if self.tolerance <= 0.0:
+            return -1
+        if self._midpoints is None:
+            ncell = self.mesh.topology.index_map(self.tdim).size_local
+            self._midpoints = geometry.create_midpoint_tree(self.mesh, self.tdim,
+                                                            np.arange(ncell, dtype=np.int32))
+        c = int(geometry.compute_closest_entity(self.tree, self._midpoints, self.mesh,
+                                                p.reshape(1, 3))[0])
+        if c < 0:
+            return -1
+        verts = np.zeros((len(self.gdofs[c]), 3))
+        verts[:, : self.gdim] = self.x[self.gdofs[c], : self.gdim]
+        dist = np.linalg.norm(geometry.compute_distance_gjk(p, verts))
+        return c if dist <= self.tolerance else -1
 
 
 def evaluation_matrix(locator: PointLocator, dofs: ComponentDofs, points: np.ndarray,

@@ -15,6 +15,12 @@ Models
 - ``neohookean`` (compressible, for the 2-D check whose data are E and nu = 0.4):
   psi = mu/2 (I_C - d - 2 ln J) + lambda/2 (ln J)^2, plane strain in 2-D, Q2 displacement.
 
+Contact (optional, not in the seed): seed 000 section 5 notes that contact between adjacent
+leaflets "has not been implemented" and that the free edge penetrated the contact surface. In the
+1/6 model the neighbouring leaflet is the mirror image across the contact plane, so
+leaflet-leaflet contact is contact with that plane: a penalty on the positive part of the gap
+function g = n . (X + d) - c (``contact``).
+
 Inertia (optional, the seed neglects it): rho_s (v_s^{n+1} - v_s^n)/dt with the Eq. (4)
 velocities, i.e. rho_s (d^{n+1} - d^n - dt v^n)/dt^2.
 
@@ -41,12 +47,15 @@ class Leaflets:
     """All leaflets of a case on one (possibly disconnected) reference mesh.
 
     ``clamped``: facet tag(s) where the leaflet is fixed to the wall (d = 0); ``fixed=True`` holds
-    the whole leaflet in place (every dof Dirichlet: the held-leaflet checks)."""
+    the whole leaflet in place (every dof Dirichlet: the held-leaflet checks). ``contact``:
+    (normal, c, kappa) triples, flat planes n . x = c that the leaflet surface must not pass
+    (n points out of the allowed side), enforced by a penalty traction kappa <g>_+ [Pa/m] on
+    every boundary facet; penetration under a contact pressure p is p / kappa."""
 
     def __init__(self, mesh, facet_tags, clamped, dt: float, model: str = "neohookean",
                  E: float | None = None, nu: float | None = None, G: float | None = None,
                  rho: float = 0.0, inertia: bool = True, fixed: bool = False,
-                 extra_zero=(), quadrature_degree: int | None = None):
+                 extra_zero=(), quadrature_degree: int | None = None, contact=()):
         if model not in MODELS:
             raise ValueError(f"leaflet model {model!r}: expected one of {MODELS}")
         self.mesh = mesh
@@ -102,6 +111,17 @@ class Leaflets:
         self.inertia = bool(inertia and rho > 0)
         if self.inertia:
             R += self.rho / self.dt**2 * ufl.dot(d - d_n - self.dt * v_n, w) * dx
+        # contact with flat planes (a neighbouring leaflet's mirror image, see the docstring):
+        # penalty traction -kappa <g>_+ n on the whole leaflet surface, g = n . (X + d) - c
+        ds = ufl.Measure("ds", domain=mesh, metadata=md)
+        X = ufl.SpatialCoordinate(mesh)
+        self.contact = []
+        for normal, offset, kappa in contact:
+            nc = ufl.as_vector([float(v) for v in np.asarray(normal, float) / np.linalg.norm(normal)])
+            g = ufl.dot(nc, X + d) - float(offset)
+            R += float(kappa) * ufl.max_value(g, 0.0) * ufl.dot(nc, w) * ds
+            self.contact.append((np.asarray(normal, float) / np.linalg.norm(normal), float(offset),
+                                 float(kappa)))
         self.F_form = fem.form(R)
         self.J_form = fem.form(ufl.derivative(R, self.z))
         self.P_expr = P
@@ -120,8 +140,8 @@ class Leaflets:
 
         self.bcs = []
         if fixed:  # every dof, the pressure of the mixed model included (its block would be 0)
-            n_all = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
-            self.bcs.append(fem.dirichletbc(fem.Function(self.W), np.arange(n_all, dtype=np.int32)))
+            nblocks = self.W.dofmap.index_map.size_local   # dirichletbc takes block indices
+            self.bcs.append(fem.dirichletbc(fem.Function(self.W), np.arange(nblocks, dtype=np.int32)))
         else:
             tags = clamped if isinstance(clamped, (list, tuple)) else [clamped]
             for tag in tags:
@@ -134,7 +154,8 @@ class Leaflets:
                 self.bcs.append(bc_on(self.Vd.sub(i), Vi, lambda V: fem.locate_dofs_topological(
                     V, fdim, facets)))
         self.ndofs = self.W.dofmap.index_map.size_local * self.W.dofmap.index_map_bs
-        self.bc_dofs = np.unique(np.concatenate([bc.dof_indices()[0] for bc in self.bcs]))
+        self.bc_dofs = np.unique(np.concatenate([bc.dof_indices()[0] for bc in self.bcs]
+                                                + [np.zeros(0, np.int32)]))
         self.free_mask = np.ones(self.ndofs)
         self.free_mask[self.bc_dofs] = 0.0
         # displacement-dof mask: the (mixed) pressure does not enter v_s

@@ -95,8 +95,12 @@ stress-flap: setup
 bench-valve2d: setup
 	$(PY) -m cases.valve_2d.bench
 
+# the seed-size Taylor-Hood run (cost at the seed's unknowns), the Crouzeix-Raviart run with
+# leaflet contact (the closing), and the held-closed leak study (~20 + 30 + 7 min)
 bench-valve3d: setup
 	$(PY) -m cases.valve_3d.bench
+	$(PY) -m cases.valve_3d.bench --pair crouzeix_raviart --contact 1e9 --tag cr
+	$(PY) -m cases.valve_3d.closed
 
 # medium mesh, the whole plan: steady runs, the steady coupling comparison, the pulsatile three- and
 # one-layer IQN-ILS runs (three cycles) and the pulsatile loose / Aitken comparison over one cycle (~3 h)

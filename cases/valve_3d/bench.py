@@ -11,7 +11,7 @@ lobe recalibrated for the valve's resistance (params.dp_seed_rc; ``--pressure se
 uncalibrated one), 2 x 2
 control points per leaflet face, and after the 100 systole steps up to 40 steps of early
 diastole with the end-systolic pressure difference held (same dt), stopped as soon as the
-orifice area stops falling (``--diastole-steps``; criterion in ``_area_settled``). The json's
+orifice area stops falling and the backflow is steady (``--diastole-steps``; ``_settled``). The json's
 ``closed_valve`` block is the state at the end: orifice area, backflow, the part of it through
 the leaflet, penetration.
 
@@ -43,10 +43,12 @@ from . import params as P
 OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
 
 
-# A control point may pass the contact plane by the contact penalty's penetration (microns) or,
-# without contact, by the free edge's overshoot; within this distance of the fluid mesh it is
-# evaluated in its closest cell (PointLocator), beyond it the step fails.
-FLUID_LOCATOR_TOLERANCE = 1e-5
+# A control point may pass the contact plane by the contact penalty's penetration or, without
+# contact, by the free edge's overshoot; within this distance of the fluid mesh (3 % of the seed
+# level's h = 1.7 mm) it is evaluated in its closest cell (PointLocator), beyond it the step
+# fails. With kappa = 1e9 Pa/m the free edge carries the diastolic load on a band about one
+# leaflet thickness wide: a control point 11.7 um beyond the plane stopped a run at 1e-5.
+FLUID_LOCATOR_TOLERANCE = 5e-5
 
 
 def contact_planes(kappa: float):
@@ -237,14 +239,19 @@ def _phases(rows, area):
 
 SETTLE_STEPS = 5
 SETTLE_FRACTION = 0.005
+SETTLE_FLOW_FRACTION = 0.02
 
 
-def _area_settled(area_full, n_diastole: int) -> bool:
-    """The orifice area has stopped falling: over the last SETTLE_STEPS diastole steps it fell
-    by less than SETTLE_FRACTION of the valve area (0.5 %: 2.3 mm^2 for the full valve)."""
+def _settled(area_full, flow_full, n_diastole: int) -> bool:
+    """The closing has come to rest: over the last SETTLE_STEPS diastole steps the orifice area
+    fell by less than SETTLE_FRACTION of the valve area (0.5 %: 2.3 mm^2 for the full valve) and
+    the backflow changed by less than SETTLE_FLOW_FRACTION (2 %) of its value. (The area alone
+    stopped a Crouzeix-Raviart run while its backflow was still falling by 5 % per step.)"""
     if n_diastole < SETTLE_STEPS:
         return False
-    return area_full[-1 - SETTLE_STEPS] - area_full[-1] < SETTLE_FRACTION * np.pi * P.R**2
+    q0, q1 = flow_full[-1 - SETTLE_STEPS], flow_full[-1]
+    return (area_full[-1 - SETTLE_STEPS] - area_full[-1] < SETTLE_FRACTION * np.pi * P.R**2
+            and abs(q1 - q0) < SETTLE_FLOW_FRACTION * abs(q1))
 
 
 def _closed_valve(rows):
@@ -272,8 +279,9 @@ def _closed_valve(rows):
                        if "orifice_central_sixth" in rs[-1] else {}))
     area = np.array([r["orifice_area_sixth"] for r in dia]) * 6
     area_all = np.array([r["orifice_area_sixth"] for r in rows]) * 6
+    flow_all = np.array([r["flow_rate_sixth"] for r in rows]) * 6
     return dict(t_end=dia[-1]["time"], diastole_steps=len(dia), dp=dia[-1]["dp"],
-                settled=bool(_area_settled(area_all, len(dia))),
+                settled=bool(_settled(area_all, flow_all, len(dia))),
                 orifice_area_min_in_diastole_m2=float(area.min()),
                 max_contact_penetration_in_diastole_m=float(max(r["contact_penetration"] for r in dia)),
                 end=summary(dia[-1:]), last_steps_mean=summary(last))
@@ -333,7 +341,7 @@ def main(argv=None):
     leak = Leakage(quads, leaf, fluid, dt)
     rows = []
     failure = None
-    area_hist = []
+    area_hist, flow_hist = [], []
     n_start = 1
     if args.resume:
         st = np.load(args.resume, allow_pickle=False)
@@ -348,6 +356,7 @@ def main(argv=None):
                              f"T_REV = {P.T_REV} s, where the closing ramp already acted")
         system._restore([st[k] for k in ("w", "w_n", "z", "z_n", "v_n", "lam")])
         area_hist = [r["orifice_area_sixth"] * 6 for r in rows]
+        flow_hist = [r["flow_rate_sixth"] * 6 for r in rows]
         n_start = len(rows) + 1
     for n in range(n_start, args.steps + args.diastole_steps + 1):
         t = n * dt
@@ -390,8 +399,10 @@ def main(argv=None):
                         steps=args.steps, rows=rows)
             np.savez(args.save_state, meta=json.dumps(meta),
                      **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
-        if phase == "diastole" and not args.no_settle and _area_settled(np.array(area_hist), n - args.steps):
-            print(f"orifice area settled after {n - args.steps} diastole steps", flush=True)
+        flow_hist.append(rows[-1]["flow_rate_sixth"] * 6)
+        if phase == "diastole" and not args.no_settle and _settled(np.array(area_hist),
+                                                                   np.array(flow_hist), n - args.steps):
+            print(f"orifice area and backflow settled after {n - args.steps} diastole steps", flush=True)
             break
     if not rows:  # the first step failed: record the sizes and the failure, nothing else
         OUT.mkdir(parents=True, exist_ok=True)

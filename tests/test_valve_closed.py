@@ -55,3 +55,22 @@ def test_held_closed_valve_backflow(pair, most, least):
     assert abs(st["through_hole"]) < 0.01 * st["backflow"]
     if pair == "crouzeix_raviart":
         assert abs(st["unaccounted"]) < 0.15 * st["backflow"]
+
+
+def test_diastole_stops_only_when_area_and_backflow_have_settled():
+    """bench._settled: over the last SETTLE_STEPS steps the area must have fallen by less than
+    SETTLE_FRACTION of the valve area and the backflow changed by less than
+    SETTLE_FLOW_FRACTION of itself; a run whose area has stopped but whose backflow still
+    falls by 9 % per step (the first contact run) goes on."""
+    n = B.SETTLE_STEPS
+    a_valve = np.pi * P.R**2
+    area = np.full(n + 1, 0.04 * a_valve)
+    steady = np.full(n + 1, -60e-6)
+    falling = -60e-6 * 0.91 ** np.arange(n + 1)
+    assert B._settled(area, steady, n)
+    assert not B._settled(area, steady, n - 1)          # too few diastole steps
+    assert not B._settled(area, falling, n)
+    closing = area - np.linspace(0, 2 * B.SETTLE_FRACTION * a_valve, n + 1)
+    assert not B._settled(closing, steady, n)
+    reopening = area + np.linspace(0, 0.1 * a_valve, n + 1)  # prolapse: the area grows
+    assert B._settled(reopening, steady, n)

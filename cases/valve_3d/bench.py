@@ -54,7 +54,7 @@ FLUID_LOCATOR_TOLERANCE = 5e-5
 def contact_planes(kappa: float):
     """Leaflet contact (Leaflets ``contact``) with the neighbouring leaflet's mirror image, the
     contact plane theta = 60 deg, and with the symmetry plane y = 0 (the leaflet's own mirror
-    image); penalty kappa [Pa/m]. None for kappa = 0."""
+    image); penalty kappa [Pa/m]. Empty for kappa = 0."""
     if not kappa:
         return ()
     return [((-np.sin(P.THETA_C), np.cos(P.THETA_C), 0.0), 0.0, kappa), ((0.0, -1.0, 0.0), 0.0, kappa)]
@@ -246,7 +246,7 @@ def _settled(area_full, flow_full, n_diastole: int) -> bool:
     """The closing has come to rest: over the last SETTLE_STEPS diastole steps the orifice area
     fell by less than SETTLE_FRACTION of the valve area (0.5 %: 2.3 mm^2 for the full valve) and
     the backflow changed by less than SETTLE_FLOW_FRACTION (2 %) of its value. (The area alone
-    stopped a Crouzeix-Raviart run while its backflow was still falling by 5 % per step.)"""
+    stopped a Crouzeix-Raviart run while its backflow was still falling by 9 % per step.)"""
     if n_diastole < SETTLE_STEPS:
         return False
     q0, q1 = flow_full[-1 - SETTLE_STEPS], flow_full[-1]
@@ -305,8 +305,8 @@ def main(argv=None):
                     help="at most this many steps after systole with dp held at its end-systolic "
                          "value, stopped when the orifice area stops falling (0: systole only)")
     ap.add_argument("--no-settle", action="store_true",
-                    help="run all --diastole-steps (do not stop when the orifice area settles): "
-                         "to see whether the backflow decays once the area has stopped falling")
+                    help="run all --diastole-steps (do not stop when the orifice area and the "
+                         "backflow have settled)")
     ap.add_argument("--dp-close", type=float, default=P.DP_CLOSE,
                     help="closing ramp's end value [Pa] of the seed and seed_rc curves (held in "
                          "diastole); it acts only after T_REV = 0.185 s")
@@ -347,8 +347,9 @@ def main(argv=None):
         st = np.load(args.resume, allow_pickle=False)
         meta = json.loads(str(st["meta"]))
         for k in ("level", "root", "per_side", "pair", "pressure", "steps", "contact"):
-            if meta.get(k, 0.0 if k == "contact" else None) != getattr(args, k):
-                raise SystemExit(f"--resume: {k} is {meta[k]!r} in {args.resume}")
+            saved = meta.get(k, 0.0 if k == "contact" else None)
+            if saved != getattr(args, k):
+                raise SystemExit(f"--resume: {k} is {saved!r} in {args.resume}")
         rows = meta["rows"]
         saved_close = meta.get("dp_close", P.DP_CLOSE)
         if saved_close != args.dp_close and rows[-1]["time"] > P.T_REV:

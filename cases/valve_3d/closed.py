@@ -3,12 +3,13 @@
     python -m cases.valve_3d.closed                  # Stokes density study + Navier-Stokes at -400 Pa
     python -m cases.valve_3d.closed --per-side 1 2   # fewer densities
 
-The moving valve of bench.py never seals (docs/valve.md): its orifice stops at 3-4 % of the
-valve area, so its "closed-valve" backflow is mostly flow through that orifice. This study
-separates the two leaks of the fictitious-domain method that the issue asks about. The leaflet
-is held in its stress-free closed configuration (params.py: the cone whose free edge lies in the
-contact plane; the whole cross-section is covered except the central hole rho < 0.05 r, 0.7 % of
-the valve area), every leaflet dof is Dirichlet (v_s = 0), and the reversed diastolic pressure
+The moving valve of bench.py, with Taylor-Hood, never seals (docs/valve.md): its orifice stops
+at 3-4 % of the valve area with a large backflow. This study measures the leak of the
+fictitious-domain method itself, with the leaflet held shut, against the control-point density
+and the fluid pair. The leaflet is held in its stress-free closed configuration (params.py: the
+cone whose free edge lies in the contact plane; the whole cross-section is covered except the
+central hole rho < 0.05 r, 1.13 mm^2 or 0.25 % of the valve area), every leaflet dof is
+Dirichlet (v_s = 0), and the reversed diastolic pressure
 difference drives the fluid. Then every bit of backflow either passes the hole or slips
 *through* the leaflet between the control points (seed 000, section 2: the multiplier spacing
 against the fluid mesh size), and the second part is what a denser set of control points closes.
@@ -23,8 +24,8 @@ Two measurements, both on the seed-level sinus mesh of the bench:
   surface integrals leave unaccounted. Stokes is linear, so these
   fractions do not depend on dp.
 - Navier-Stokes (rho_f = 1000) under the held dp = -400 Pa (the bench's end-systolic value),
-  to the steady state (``navier_stokes_held``: pseudo-time continuation): the physical backflow
-  through the shut valve, against the moving valve's 128 ml/s.
+  to the steady state (``navier_stokes_held``): the physical backflow through the shut valve,
+  against the moving valve's (Taylor-Hood 127 ml/s; Crouzeix-Raviart 20 ml/s at its closest).
 
 Writes build/bench/valve3d_closed.json.
 """

@@ -355,7 +355,7 @@ def main(argv=None):
         if saved_close != args.dp_close and rows[-1]["time"] > P.T_REV:
             raise SystemExit(f"--resume: dp_close is {saved_close} in {args.resume}, saved after "
                              f"T_REV = {P.T_REV} s, where the closing ramp already acted")
-        system._restore([st[k] for k in ("w", "w_n", "z", "z_n", "v_n", "lam")])
+        system.restore([st[k] for k in system.STATE])
         area_hist = [r["orifice_area_sixth"] * 6 for r in rows]
         flow_hist = [r["flow_rate_sixth"] * 6 for r in rows]
         n_start = len(rows) + 1
@@ -394,12 +394,12 @@ def main(argv=None):
               flush=True)
         area_hist.append(rows[-1]["orifice_area_sixth"] * 6)
         if n == save_step and args.save_state:
-            snap = system._snapshot()
+            snap = system.snapshot()
             meta = dict(level=args.level, root=args.root, per_side=args.per_side, pair=args.pair,
                         pressure=args.pressure, dp_close=args.dp_close, contact=args.contact,
                         steps=args.steps, rows=rows)
             np.savez(args.save_state, meta=json.dumps(meta),
-                     **dict(zip(("w", "w_n", "z", "z_n", "v_n", "lam"), snap)))
+                     **dict(zip(system.STATE, snap)))
         flow_hist.append(rows[-1]["flow_rate_sixth"] * 6)
         if phase == "diastole" and not args.no_settle and _settled(np.array(area_hist),
                                                                    np.array(flow_hist), n - args.steps):

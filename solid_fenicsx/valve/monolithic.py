@@ -210,11 +210,17 @@ class MonolithicValve:
         self.fluid.dt.value = dt
         self.leaflets.dt.value = dt
 
-    def _snapshot(self):
+    # the arrays of a snapshot, in order: fluid iterate and previous step, leaflet iterate,
+    # previous step and velocity, multipliers (what --save-state / --resume write and read)
+    STATE = ("w", "w_n", "z", "z_n", "v_n", "lam")
+
+    def snapshot(self) -> list[np.ndarray]:
+        """Copies of the whole state (``STATE``): enough to redo a step or to resume a run."""
         f, l = self.fluid, self.leaflets
         return [a.x.array.copy() for a in (f.w, f.w_n, l.z, l.z_n, l.v_n)] + [self.lam.copy()]
 
-    def _restore(self, snap):
+    def restore(self, snap):
+        """Put back a :meth:`snapshot`."""
         f, l = self.fluid, self.leaflets
         for a, v in zip((f.w, f.w_n, l.z, l.z_n, l.v_n), snap[:5]):
             a.x.array[:] = v
@@ -224,7 +230,7 @@ class MonolithicValve:
         """One step t_old -> t_new; if Newton fails, the interval is redone from its start in
         2, 4, ... substeps (returns the summed info of the successful attempt)."""
         dt0 = t_new - t_old
-        snap = self._snapshot()
+        snap = self.snapshot()
         for h in range(max_halvings + 1):
             n = 2**h
             self.set_dt(dt0 / n)
@@ -235,7 +241,7 @@ class MonolithicValve:
                                 sum(i.seconds for i in infos), sum(i.seconds_linear for i in infos),
                                 True, n)
             except RuntimeError:
-                self._restore(snap)
+                self.restore(snap)
                 if h == max_halvings:
                     self.set_dt(dt0)
                     raise

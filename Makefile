@@ -96,7 +96,7 @@ bench-valve2d: setup
 	$(PY) -m cases.valve_2d.bench
 
 # the seed-size Taylor-Hood run (cost at the seed's unknowns), the Crouzeix-Raviart run with
-# leaflet contact (the closing), and the held-closed leak study (~20 + 30 + 7 min)
+# leaflet contact (the closing), and the held-closed leak study (measured: ~12 + 24 + 6 min, 50 min in all)
 bench-valve3d: setup
 	$(PY) -m cases.valve_3d.bench
 	$(PY) -m cases.valve_3d.bench --pair crouzeix_raviart --contact 1e9 --tag cr

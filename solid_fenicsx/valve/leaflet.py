@@ -115,13 +115,11 @@ class Leaflets:
         # penalty traction -kappa <g>_+ n on the whole leaflet surface, g = n . (X + d) - c
         ds = ufl.Measure("ds", domain=mesh, metadata=md)
         X = ufl.SpatialCoordinate(mesh)
-        self.contact = []
         for normal, offset, kappa in contact:
-            nc = ufl.as_vector([float(v) for v in np.asarray(normal, float) / np.linalg.norm(normal)])
+            unit = np.asarray(normal, float) / np.linalg.norm(normal)
+            nc = ufl.as_vector([float(v) for v in unit])
             g = ufl.dot(nc, X + d) - float(offset)
             R += float(kappa) * ufl.max_value(g, 0.0) * ufl.dot(nc, w) * ds
-            self.contact.append((np.asarray(normal, float) / np.linalg.norm(normal), float(offset),
-                                 float(kappa)))
         self.F_form = fem.form(R)
         self.J_form = fem.form(ufl.derivative(R, self.z))
         self.P_expr = P

@@ -1,1 +1,1 @@
-"""cases room of the FSI framework (see ../shared/DESIGN.md)."""
+"""cases room of the FSI framework (see docs/decisions.md)."""

@@ -1,1 +1,1 @@
-"""coupler room of the FSI framework (see ../shared/DESIGN.md)."""
+"""coupler room of the FSI framework (see docs/decisions.md)."""

@@ -1,1 +1,1 @@
-"""fluid_openfoam room of the FSI framework (see ../shared/DESIGN.md)."""
+"""fluid_openfoam room of the FSI framework (see docs/decisions.md)."""

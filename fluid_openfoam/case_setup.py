@@ -36,7 +36,7 @@ def foam_env() -> dict[str, str]:
     env.update(FOAM_ENV)
     env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
     env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
-    # The venv's MPICH must not shadow Debian's OpenMPI for OpenFOAM (see OPENFOAM_NOTES.md).
+    # The venv's MPICH must not shadow Debian's OpenMPI for OpenFOAM (see docs/decisions.md).
     env["PATH"] = ":".join(p for p in env.get("PATH", "").split(":") if ".venv" not in p) or "/usr/bin:/bin"
     return env
 
@@ -200,7 +200,7 @@ def write_system(case: FluidCase, d: Path, functions: dict) -> None:
     }
     if case.moving:
         # minIter: with inverseDistance the first residual is normalised by huge wall
-        # coefficients and PCG would stop after one sweep (OPENFOAM_NOTES.md). Measured on the
+        # coefficients and PCG would stop after one sweep (docs/decisions.md). Measured on the
         # flap mesh (docs/mesh_motion.md, "Linear solver"): minIter 3 leaves 0.12 m error in the
         # points at 0.3 m tip deflection, 50 leave 1e-8 m, 100 and more match a 4000-sweep
         # reference exactly. 200 here (mesh_motion.settings.linear_solver is the same).

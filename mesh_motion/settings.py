@@ -1,5 +1,5 @@
 """dynamicMeshDict content (what ``FluidCase.motion`` expects) from a case file's mesh-motion
-section, validated up front (DESIGN.md decision 6: an unknown key or a bad value is an error
+section, validated up front (docs/decisions.md decision 6: an unknown key or a bad value is an error
 that names the key and the file).
 
 A section, e.g. ``[fluid.mesh_motion]`` in a case TOML::
@@ -48,7 +48,7 @@ QUALITY_KEYS = {"min_volume_ratio": "minVolumeRatio", "min_determinant": "minDet
 # The cellDisplacement linear solver. OpenFOAM normalises the residual by sum|A x - A xavg| +
 # sum|b - A xavg|; distance-weighted diffusivities put huge coefficients next to the walls, the
 # normalisation becomes huge and PCG "converges" after 1-3 sweeps at any absolute tolerance
-# (OPENFOAM_NOTES.md). A floor of sweeps (minIter) makes the solve real; the value below was
+# (docs/decisions.md). A floor of sweeps (minIter) makes the solve real; the value below was
 # measured on the flap mesh (docs/mesh_motion.md, "Linear solver").
 MIN_ITER = 200
 

@@ -1,1 +1,1 @@
-"""solid_fenicsx room of the FSI framework (see ../shared/DESIGN.md)."""
+"""solid_fenicsx room of the FSI framework (see docs/decisions.md)."""

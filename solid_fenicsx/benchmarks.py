@@ -1,8 +1,8 @@
 """Reference problems of the wall solver (used by checks.py and the tests).
 
-- layered thick cylinder (plane strain Lame, REFERENCES.md section 5),
+- layered thick cylinder (plane strain Lame, docs/references.md section 5),
 - Turek & Hron (2006) CSM1 (steady SVK under gravity) and CSM3 (dynamic SVK under gravity),
-  REFERENCES.md section 1,
+  docs/references.md section 1,
 - cost of a time step and of a re-solve for the flap (section 4) and the 3-D tube (section 2).
 """
 
@@ -120,7 +120,7 @@ def csm1(nx: int = 40, ny: int = 4, degree: int = 2, load_steps: int = 4) -> dic
 
 
 def period_stats(t: np.ndarray, y: np.ndarray) -> dict:
-    """Mean, amplitude and frequency of y(t) over its last full period (REFERENCES.md
+    """Mean, amplitude and frequency of y(t) over its last full period (docs/references.md
     convention: mean = (max+min)/2, amplitude = (max-min)/2). The period is the time between
     the last two upward crossings of the mid level (linear interpolation), which is robust to
     the small higher-mode ripple a suddenly loaded undamped flag carries; the extrema inside
@@ -230,7 +230,7 @@ def cost(kind: str, n_rep: int = 20, comm=MPI.COMM_WORLD) -> dict:
 
 
 def tube_static(n_circ: int = 4, n_rad: int = 2, n_axial: int = 10, degree: int = 2) -> dict:
-    """3-D quarter tube wall (REFERENCES.md section 2: r 0.005, wall 0.001, E 3e5, nu 0.3)
+    """3-D quarter tube wall (docs/references.md section 2: r 0.005, wall 0.001, E 3e5, nu 0.3)
     under the 1333.2 Pa inner pressure with axially fixed ends (plane strain): inner radial
     displacement against the Lame value 0.1208 mm."""
     from .meshes import INLET, OUTLET
@@ -250,7 +250,7 @@ def tube_static(n_circ: int = 4, n_rad: int = 2, n_axial: int = 10, degree: int 
 
 def flap_frequency(scheme: dict | None = None, nx: int = 6, ny: int = 60, dt: float = 0.01,
                    periods: float = 3.2) -> dict:
-    """First bending frequency of the perpendicular flap (REFERENCES.md section 4: 0.1 x 1,
+    """First bending frequency of the perpendicular flap (docs/references.md section 4: 0.1 x 1,
     E 4e6, nu 0.3, rho 3000, clamped at its foot), linear, from the free oscillation of the tip
     after a suddenly applied uniform sideways body load. Reference: Euler-Bernoulli cantilever
     with the plane-strain modulus, f1 = 1.8751^2 / (2 pi) sqrt(E' I / (rho A L^4)) (shear and

@@ -1,6 +1,6 @@
 """`python -m solid_fenicsx.checks`: the solid's references, errors and costs side by side.
 
-Writes build/checks/solid.json and prints a table. Cases (REFERENCES.md): layered Lame
+Writes build/checks/solid.json and prints a table. Cases (docs/references.md): layered Lame
 cylinder (section 5; the two-layer check case and seed 001's three-layer wall, Eqs. 33-35),
 Turek-Hron CSM1 and CSM3 (section 1), cost of a step / re-solve for the flap (section 4) and
 the 3-D tube (section 2), serially and on 2 ranks (the venv's mpiexec).

@@ -8,7 +8,7 @@ partitioned, so serial and parallel runs present the same points in the same ord
 Parallel exchange goes through rank 0: :meth:`gather` collects each rank's owned values on rank
 0 in the global order and broadcasts the full array, so every rank returns identical data;
 :meth:`scatter` takes rank 0's array (the coupler's) and broadcasts it. That is fine to about
-1e6 interface points (DESIGN.md, "Beyond one machine").
+1e6 interface points (docs/decisions.md, "Beyond one machine").
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Analytic plane-strain Lame solution of a pressurised cylinder made of N bonded layers.
 
-REFERENCES.md section 5. In layer i (r_i <= r <= r_{i+1}) the plane-strain solution is
+docs/references.md section 5. In layer i (r_i <= r <= r_{i+1}) the plane-strain solution is
 
     sigma_r = A_i - B_i / r^2,      sigma_theta = A_i + B_i / r^2,
     u_r     = (1 + nu_i) / E_i * ((1 - 2 nu_i) A_i r + B_i / r),
@@ -60,7 +60,7 @@ class LameSolution:
 
 def lame_layers(radii, E, nu, p_inner: float, p_outer: float = 0.0) -> LameSolution:
     """Solve the 2N x 2N system for (A_i, B_i) of N bonded plane-strain layers
-    (REFERENCES.md section 5)."""
+    (docs/references.md section 5)."""
     radii = np.asarray(radii, dtype=float)
     E = np.atleast_1d(np.asarray(E, dtype=float))
     nu = np.atleast_1d(np.asarray(nu, dtype=float))

@@ -42,7 +42,7 @@ def layer_moduli(E_wall: float = 6.5e6, wall: float = 0.002, lumen_radius: float
 
     The seed's 2.984140 / 8.952421 MPa follow with a lumen radius r = 0.010 m (the 0.024 m
     vessel diameter read as outer diameter); r = 0.012 m gives 2.979549 / 8.938646 MPa
-    (REFERENCES.md section 7).
+    (docs/references.md section 7).
     """
     total = float(sum(ratios))
     t = [wall * c / total for c in ratios]
@@ -57,7 +57,7 @@ def layer_moduli(E_wall: float = 6.5e6, wall: float = 0.002, lumen_radius: float
 
 
 def layer_moduli_report() -> dict:
-    """Both readings of REFERENCES.md section 7, against the seed's published values."""
+    """Both readings of docs/references.md section 7, against the seed's published values."""
     paper = (2.984140e6, 8.952421e6)
     out = {}
     for r in (0.010, 0.012):

@@ -8,7 +8,7 @@ from solid_fenicsx.materials import Material, layer_moduli
 
 
 def test_two_layer_reference_numbers():
-    # REFERENCES.md section 5
+    # docs/references.md section 5
     s = lame_layers([5e-3, 5.5e-3, 6e-3], [1e6, 0.3e6], [0.45, 0.3], 1000.0)
     assert s.interface_pressures[0] == pytest.approx(172.660, abs=5e-4)
     assert s.sigma_theta(5e-3) == pytest.approx(8534.1, abs=0.05)
@@ -35,7 +35,7 @@ def test_identical_layers_equal_one_layer():
 
 
 def test_layer_moduli_seed_rule():
-    # seed 001, Eqs. 33-35; REFERENCES.md section 7 (both readings of the lumen radius)
+    # seed 001, Eqs. 33-35; docs/references.md section 7 (both readings of the lumen radius)
     Ei, Em, Ea = layer_moduli(lumen_radius=0.010)
     assert Ei / 1e6 == pytest.approx(2.984140, abs=5e-7)
     assert Em / 1e6 == pytest.approx(8.952421, abs=5e-7)

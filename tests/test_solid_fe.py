@@ -32,7 +32,7 @@ FLAP = {"mesh": {"kind": "rectangle", "x0": [-0.05, 0.0], "x1": [0.05, 1.0], "nx
 
 
 def test_fe_layered_cylinder_matches_lame():
-    """Two-layer check case (REFERENCES.md section 5), P2, 2 elements per 0.5 mm layer:
+    """Two-layer check case (docs/references.md section 5), P2, 2 elements per 0.5 mm layer:
     u_r(a) within 1e-3 and the interface pressure within 1e-5 of the analytic solution."""
     case = {k: v for k, v in bm.TWO_LAYER.items() if k != "ref"}
     ref = lame_layers(case["radii"], case["E"], case["nu"], case["p"])
@@ -226,7 +226,7 @@ def test_linear_fast_path_equals_form_residual(scheme):
 
 
 def test_tube_3d_static_matches_lame():
-    """3-D quarter tube, axially fixed ends, 1333.2 Pa: u_r = 0.1208 mm (REFERENCES.md s. 2)."""
+    """3-D quarter tube, axially fixed ends, 1333.2 Pa: u_r = 0.1208 mm (docs/references.md s. 2)."""
     r = bm.tube_static(n_circ=3, n_rad=1, n_axial=4)
     assert r["ref_mm"] == pytest.approx(0.1208, abs=5e-5)
     assert r["ur_mm"] == pytest.approx(r["ref_mm"], rel=5e-3)
@@ -308,7 +308,7 @@ def test_average_acceleration_conserves_energy_linear():
 
 @pytest.mark.parametrize("scheme", [{"kind": "newmark"}, {"kind": "generalized_alpha", "rho_inf": 0.8}])
 def test_flap_first_frequency(scheme):
-    """Flap (REFERENCES.md s. 4) first bending frequency within 2 % of Euler-Bernoulli."""
+    """Flap (docs/references.md s. 4) first bending frequency within 2 % of Euler-Bernoulli."""
     r = bm.flap_frequency(scheme, nx=2, ny=20, periods=2.2)
     assert r["f1_hz"] == pytest.approx(r["f1_euler_bernoulli_hz"], rel=0.02)
 

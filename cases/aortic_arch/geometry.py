@@ -1,8 +1,8 @@
-"""Geometry of the seed-001 aortic arch (seed 001, section 2.B; REFERENCES.md section 7) and
+"""Geometry of the seed-001 aortic arch (seed 001, section 2.B; docs/references.md section 7) and
 its gmsh meshes: a uniform vessel made of an ascending straight segment, a 180-degree arch of
 centreline radius 0.03 m, and a descending straight segment; branches omitted as in the seed.
 
-Lumen-radius reading (REFERENCES.md section 7 note): the vessel diameter 0.024 m is read as the
+Lumen-radius reading (docs/references.md section 7 note): the vessel diameter 0.024 m is read as the
 *outer* diameter, so the lumen radius is R = 0.010 m and the outer radius R + h = 0.012 m with
 the wall h = 0.002 m. This is the reading under which the seed's Eq. 35 gives exactly the
 published layer moduli (E_i = E_a = 2.984140 MPa, E_m = 8.952421 MPa). ``Arch(R=0.012)`` gives

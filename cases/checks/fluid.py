@@ -1,5 +1,5 @@
 """`make check-fluid`: the OpenFOAM side under the coupler's control, measured on real
-pimpleFoam runs of the flap's fluid case (REFERENCES.md section 4). Writes
+pimpleFoam runs of the flap's fluid case (docs/references.md section 4). Writes
 build/checks/fluid.json and prints a table.
 
   prescribed_motion_max_err   the flap patch driven by a known displacement history moves

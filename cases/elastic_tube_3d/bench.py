@@ -1,4 +1,4 @@
-"""`make bench-tube`: the pressure wave in the 3-D flexible tube (REFERENCES.md section 2).
+"""`make bench-tube`: the pressure wave in the 3-D flexible tube (docs/references.md section 2).
 
 Runs (all 100 windows of 1e-4 s unless stated):
   iqn-ils at fluid levels 0.75, 1, 1.5 (dt 1e-4) and level 1 at dt 5e-5: run time against error

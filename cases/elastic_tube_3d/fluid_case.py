@@ -1,4 +1,4 @@
-"""The fluid of the 3-D flexible tube (REFERENCES.md section 2) for pimpleFoam: at rest,
+"""The fluid of the 3-D flexible tube (docs/references.md section 2) for pimpleFoam: at rest,
 rho 1000, mu 0.003 (nu 3e-6), inlet pressure 1333.2 Pa for 3 ms then 0 (0.1 ms linear drop),
 outlet p = 0, the wall coupled. pimpleFoam's pressure is kinematic: the table is p / rho."""
 

@@ -1,4 +1,4 @@
-"""Fluid mesh of the 3-D flexible tube (REFERENCES.md section 2): an O-grid blockMesh of a
+"""Fluid mesh of the 3-D flexible tube (docs/references.md section 2): an O-grid blockMesh of a
 cylinder of radius 0.005 and length 0.05 along z (a square core and four curved blocks).
 
 Patches: inlet (z = 0), outlet (z = L), wall (r = R, the coupled patch).

@@ -13,7 +13,7 @@ Writes build/bench/flap.json (first_peak, first_peak_time, iters_mean, the two c
 where the time goes) and build/bench/flap.csv (time, tip_dx, tip_dy), prints a table, and
 plots build/bench/flap.png. ``--end`` shortens the runs (default 5 s, the case's end time).
 
-There is no published tip history in REFERENCES.md for this fluid case; the "error" column is
+There is no published tip history in docs/references.md for this fluid case; the "error" column is
 the difference to the finest run of the same script (``--reference-level``) when one is given.
 """
 

@@ -1,4 +1,4 @@
-"""The flap's fluid case (REFERENCES.md section 4) as a :class:`FluidCase`: rho = 1, nu = 1,
+"""The flap's fluid case (docs/references.md section 4) as a :class:`FluidCase`: rho = 1, nu = 1,
 10 m/s uniform inflow, Euler, upwind, PIMPLE with 4 correctors, displacementLaplacian with
 quadratic inverseDistance diffusivity from the flap (or a static mesh for the rigid scene)."""
 

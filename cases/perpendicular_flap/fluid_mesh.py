@@ -1,4 +1,4 @@
-"""Fluid mesh of the perpendicular flap (REFERENCES.md section 4): five hexahedral blocks, one
+"""Fluid mesh of the perpendicular flap (docs/references.md section 4): five hexahedral blocks, one
 cell thick (depth 1), x breaks -3 / -0.05 / 0.05 / 3, y breaks 0 / 1 / 4.
 
 At ``level`` 1 it is the commonly used 2790-cell mesh: 30 cells in x left (graded 0.5, finer

@@ -1,5 +1,5 @@
 """The Turek-Hron fluid case for pimpleFoam: rho 1000, nu 1e-3, the ramped parabolic inflow
-(timeVaryingMappedFixedValue samples, REFERENCES.md section 1), stress-free outlet, no-slip
+(timeVaryingMappedFixedValue samples, docs/references.md section 1), stress-free outlet, no-slip
 walls, rigid cylinder (a monitor patch: its force is part of drag and lift), the flag as the
 coupled patch; backward in time, linear-upwind convection, displacementLaplacian motion."""
 

@@ -1,4 +1,4 @@
-"""Turek & Hron (2006) FSI benchmark (REFERENCES.md section 1): geometry, parameters per
+"""Turek & Hron (2006) FSI benchmark (docs/references.md section 1): geometry, parameters per
 variant and reference values."""
 
 from __future__ import annotations

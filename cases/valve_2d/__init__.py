@@ -1,2 +1,2 @@
 """Two leaflets in a channel: the 2-D check of the fictitious-domain valve path
-(REFERENCES.md section 7, last item; CGS units)."""
+(docs/references.md section 7, last item; CGS units)."""

@@ -220,7 +220,7 @@ def main(argv=None):
     OUT.mkdir(parents=True, exist_ok=True)
     levels = args.levels.split(",") if args.levels else (["coarse", "fine"] if args.full else ["coarse"])
     dts = [float(d) for d in args.dts.split(",")]
-    result = dict(case="two leaflets in a channel (REFERENCES.md section 7), CGS units",
+    result = dict(case="two leaflets in a channel (docs/references.md section 7), CGS units",
                   method="monolithic Lagrange-multiplier fictitious domain (seed 000)",
                   leaflet_model="compressible neo-Hookean, plane strain, with inertia",
                   fluid=f"{args.pair} (P2+bubble / discontinuous P1, or Taylor-Hood P2-P1), "

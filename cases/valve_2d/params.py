@@ -1,4 +1,4 @@
-"""Case parameters of the two-leaflet channel (REFERENCES.md section 7; CGS: cm, g, s, dyn).
+"""Case parameters of the two-leaflet channel (docs/references.md section 7; CGS: cm, g, s, dyn).
 
 Channel L = 8, H = 1.61; fluid mu = 10 P, rho = 100 g/cm^3; leaflets rho = 100, E = 5.6e7
 dyn/cm^2, nu = 0.4, thickness 0.0212, length 0.70, at x = 1.9788 ... 2.0 (the downstream face at
@@ -33,7 +33,7 @@ TAG_CLAMP, TAG_IFACE = 1, 2
 
 
 def inflow(x, t):
-    """u = 5 (sin(2 pi t) + 1.1) y (H - y), v = 0 (REFERENCES.md section 7)."""
+    """u = 5 (sin(2 pi t) + 1.1) y (H - y), v = 0 (docs/references.md section 7)."""
     ux = 5.0 * (np.sin(2.0 * np.pi * t) + 1.1) * x[1] * (H - x[1])
     return np.vstack([ux, np.zeros_like(ux)])
 

@@ -1,4 +1,4 @@
-"""1-D flexible tube: the classic partitioned-FSI test bed (../shared/REFERENCES.md, section 3).
+"""1-D flexible tube: the classic partitioned-FSI test bed (docs/references.md, section 3).
 
 Fluid (:class:`TubeFluid`): quasi-1-D incompressible flow in a tube of length L,
 

@@ -1,7 +1,7 @@
 /*---------------------------------------------------------------------------*\
     fsiCheckpoint: the state of a time window, for implicit coupling.
 
-    What is saved (and why this is enough, measured in OPENFOAM_NOTES.md and
+    What is saved (and why this is enough, measured in docs/decisions.md and
     by `make check-fluid`: repeated windows are bit-identical to single passes):
       - time value and index;
       - every registered vol, surface and point field of every primitive type,

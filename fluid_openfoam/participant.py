@@ -1,5 +1,8 @@
 """The OpenFOAM participant: launches pimpleFoam with the fsiSocketCoupler function object and
 drives it over the socket link (fluid_openfoam/protocol.py) through the participant contract.
+Each contract call is one command on the link (the words: fluid_openfoam/commands.py), done by
+the adapter when it arrives: a checkpoint is taken in ``save_state``, a window is written in
+its own ``accept``.
 
 Interface meshes (all coupled patches concatenated, in the adapter's patch and rank order):
   ``<name>-faces``   face centres (+ area vectors): where forces live
@@ -32,6 +35,7 @@ import numpy as np
 
 from coupler.participant import InterfaceMesh, Needs, Participant, ParticipantError, Window
 
+from . import commands as cmd
 from .case_setup import foam_env, set_address
 from .protocol import Link, LinkClosed
 
@@ -102,8 +106,6 @@ class OpenFOAMParticipant(Participant):
                  connect_timeout: float = 120.0):
         super().__init__()
         self.generator: tuple[str, dict] | None = None
-        self.always_checkpoint = True
-        self.expected_dt: float | None = None
         self.case_dir = Path(case_dir).resolve()
         self.name = name
         self.n_procs = n_procs
@@ -114,19 +116,15 @@ class OpenFOAMParticipant(Participant):
         self.reads = {"Displacement": f"{name}-points"} if moving else {}
         self.writes = {"Force": f"{name}-faces", "PressureForce": f"{name}-faces",
                        "ViscousForce": f"{name}-faces", "Traction": f"{name}-faces"}
-        self.needs = Needs(checkpoint=True, mesh_motion=moving, separate_process=True)
+        self.needs = Needs(checkpoint=True, separate_process=True)
         self.log_path = self.case_dir / f"log.{solver}"
         self.proc: subprocess.Popen | None = None
         self.link: Link | None = None
         self.patches: list[dict] = []
         self.hello: dict[str, str] = {}
         self.depth = 1.0
-        self._ckpt_next = False
-        self._rollback_next = False
-        self._write_next = False
-        self._in_solve = False
-        self.last_written: str | None = None
-        self.exchange_s = 0.0   # time spent sending/receiving interface data (not waiting)
+        self._in_solve = False                 # SOLVE sent, FORCES not yet received
+        self.last_written: str | None = None   # time of the state an abort left on disk
 
     # -- process -----------------------------------------------------------------------------
     def _alive(self) -> bool:
@@ -207,47 +205,53 @@ class OpenFOAMParticipant(Participant):
             raise self._fail(str(exc)) from None
 
     def _read_hello(self) -> dict[str, InterfaceMesh]:
-        _, self.hello = self.link.recv_text("HELLO")
-        n = int(self.hello["patches"])
+        _, self.hello = self.link.recv_text(cmd.HELLO)
+        version = int(self.hello.get("version", 0))
+        if version != cmd.PROTOCOL_VERSION:
+            raise self._fail(f"the adapter library {ADAPTER_LIB} speaks protocol version {version}, "
+                             f"this coupler {cmd.PROTOCOL_VERSION} (run `make setup`)")
         centres, areas, points = [], [], []
-        for _ in range(n):
-            _, kv = self.link.recv_text("PATCH")
+        for _ in range(int(self.hello["patches"])):
+            _, kv = self.link.recv_text(cmd.PATCH)
             cf, sf, pts = self.link.recv_array(), self.link.recv_array(), self.link.recv_array()
             fc, pc = self.link.recv_array(), self.link.recv_array()
             self.patches.append({"name": kv["name"], "faces": len(cf), "points": len(pts),
                                  "face_counts": fc, "point_counts": pc})
             centres.append(cf), areas.append(sf), points.append(pts)
-        self.centres, self.areas = np.vstack(centres), np.vstack(areas)
-        # Traction = force / face area (Pa); a 2-D case divides the force by the depth and the
-        # area by it too, so tractions are the same either way
-        self.face_areas = np.linalg.norm(self.areas, axis=1) / (self.depth_of(points) if self.two_d else 1.0)
-        self.points0 = np.vstack(points)
-        self.moving = self.hello.get("moving") == "1"
+        centres, areas, self.points0 = np.vstack(centres), np.vstack(areas), np.vstack(points)
         self.monitors = [self.hello[f"monitor{i}"] for i in range(int(self.hello.get("monitors", 0)))]
         self.monitor_forces = {m: np.zeros(3) for m in self.monitors}
         if self.two_d:
             self.depth = float(self.points0[:, 2].max() - self.points0[:, 2].min())
             if not self.depth > 0:
                 raise self._fail("two_d=True but the interface patch has no thickness in z")
+        # Traction = force / face area (Pa); a 2-D case divides the force by the depth and the
+        # area by it too, so tractions are the same either way
+        self.face_areas = np.linalg.norm(areas, axis=1) / self.depth
         depth = self.depth if self.two_d else None
-        return {f"{self.name}-faces": InterfaceMesh(f"{self.name}-faces", self.centres, self.areas, depth),
+        return {f"{self.name}-faces": InterfaceMesh(f"{self.name}-faces", centres, areas, depth),
                 f"{self.name}-points": InterfaceMesh(f"{self.name}-points", self.points0, None, depth)}
-
-    @staticmethod
-    def depth_of(points: list[np.ndarray]) -> float:
-        z = np.vstack(points)[:, 2]
-        return float(z.max() - z.min())
 
     @property
     def dt(self) -> float:
         return float(self.hello["deltaT"])
 
-    # -- contract ------------------------------------------------------------------------------
+    # -- contract: one command per call, done by the adapter when it arrives -------------------
+    def _ask(self, command: str) -> None:
+        """Send ``command`` and wait for the adapter's OK (it has done what was asked)."""
+        try:
+            self.link.send_text(command)
+            self.link.recv_text(cmd.OK)
+        except LinkClosed as exc:
+            raise self._fail(str(exc)) from None
+
     def save_state(self) -> None:
-        self._ckpt_next = True
+        """SAVE: the adapter checkpoints the fields, mesh and time now (a window start)."""
+        self._ask(cmd.SAVE)
 
     def restore_state(self) -> None:
-        self._rollback_next = True
+        """RESTORE: the adapter rolls back to the last SAVE now."""
+        self._ask(cmd.RESTORE)
 
     def _send_displacements(self, disp: np.ndarray | None) -> None:
         k = 0
@@ -255,8 +259,7 @@ class OpenFOAMParticipant(Participant):
             if disp is None:
                 self.link.send_array(np.zeros((0, 3)))
             else:
-                block = disp[k:k + p["points"]]
-                self.link.send_array(block)
+                self.link.send_array(disp[k:k + p["points"]])
             k += p["points"]
 
     def _displacement_input(self, inputs: dict[str, np.ndarray]) -> np.ndarray | None:
@@ -275,24 +278,16 @@ class OpenFOAMParticipant(Participant):
         return d
 
     def solve_begin(self, window: Window, inputs: dict[str, np.ndarray]) -> None:
+        """SOLVE + displacements: pimpleFoam solves one step; nothing is waited for here."""
         if abs(window.dt - self.dt) > 1e-12 * self.dt:
             raise self._fail(f"the coupling window is {window.dt} s but the OpenFOAM case has "
                              f"deltaT {self.dt} s (system/controlDict): one fluid step per window")
         disp = self._displacement_input(inputs)
-        t0 = time.perf_counter()
         try:
-            if self._rollback_next:
-                self.link.send_text("ITERATE")
-            else:
-                # a checkpoint every window even for explicit schemes: it costs a copy of the
-                # fields, and an abort can then write the last accepted window (nothing lost)
-                ckpt = self._ckpt_next or self.always_checkpoint
-                self.link.send_text(f"ADVANCE write={int(self._write_next)} ckpt={int(ckpt)}")
+            self.link.send_text(cmd.SOLVE)
             self._send_displacements(disp)
         except LinkClosed as exc:
             raise self._fail(str(exc)) from None
-        self.exchange_s += time.perf_counter() - t0
-        self._rollback_next = self._ckpt_next = self._write_next = False
         self._in_solve = True
 
     def recv_forces(self) -> tuple[np.ndarray, np.ndarray]:
@@ -308,36 +303,47 @@ class OpenFOAMParticipant(Participant):
         return np.vstack(fp) * scale, np.vstack(fv) * scale
 
     def solve_end(self) -> dict[str, np.ndarray]:
+        """Wait for the step: FORCES + force frames, sent by the adapter after the step."""
         try:
-            _, kv = self.link.recv_text("FORCES")
+            self.link.recv_text(cmd.FORCES)
             self._in_solve = False
-            t0 = time.perf_counter()
             fp, fv = self.recv_forces()
-            self.exchange_s += time.perf_counter() - t0
         except LinkClosed as exc:
             raise self._fail(str(exc)) from None
-        self.time = float(kv["time"])
         f = fp + fv
         return {"Force": f, "PressureForce": fp, "ViscousForce": fv, "Traction": f / self.face_areas[:, None]}
 
     def accept(self, window: Window) -> None:
-        self._write_next = window.write
+        """ACCEPT: the step is accepted; with ``window.write`` the adapter writes the fields now
+        (their cost is this window's)."""
+        self._ask(f"{cmd.ACCEPT} write={int(window.write)}")
 
     def positions(self) -> np.ndarray:
-        """Current coordinates of the interface points (between windows only)."""
+        """POSITIONS: current coordinates of the interface points (between windows only)."""
         try:
-            self.link.send_text("POSITIONS")
+            self.link.send_text(cmd.POSITIONS)
             return np.vstack([self.link.recv_array() for _ in self.patches])
         except LinkClosed as exc:
             raise self._fail(str(exc)) from None
 
+    def exchange(self, disp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """EXCHANGE: the link alone, for benchmarks: displacements in (not applied), the
+        forces of the current state out (between windows only)."""
+        try:
+            self.link.send_text(cmd.EXCHANGE)
+            self._send_displacements(disp)
+            return self.recv_forces()
+        except LinkClosed as exc:
+            raise self._fail(str(exc)) from None
+
     def finish(self) -> None:
+        """FINISH: end the run (the last window's accept wrote it)."""
         if self.proc is None:
             return
         try:
             if self._alive():
-                self.link.send_text(f"FINISH write={int(self._write_next)}")
-                self.link.recv_text("BYE")
+                self.link.send_text(cmd.FINISH)
+                self.link.recv_text(cmd.BYE)
                 self.proc.wait(timeout=60)
         except (LinkClosed, subprocess.TimeoutExpired) as exc:
             raise self._fail(f"did not finish cleanly ({exc})") from None
@@ -349,15 +355,17 @@ class OpenFOAMParticipant(Participant):
         self.proc = None
 
     def abort(self, reason: str) -> None:
-        """Stop after an error elsewhere: if the solver still listens, it rolls back to the
-        last accepted window (when checkpointed) and writes it; otherwise it is killed."""
+        """ABORT: stop after an error elsewhere. If the solver still listens it goes back to
+        the last accepted window (rolling back to the SAVE of the window it was in) and writes
+        it (:attr:`last_written`: its time; None when an unaccepted step had no checkpoint and
+        nothing was written); otherwise it is killed."""
         if self._alive() and self.link is not None and self.link.conn is not None:
             try:
                 if self._in_solve:   # the solver is still on its step: let it finish
-                    self.link.recv_text("FORCES")
+                    self.link.recv_text(cmd.FORCES)
                     self.recv_forces()
-                self.link.send_text("ABORT")
-                _, kv = self.link.recv_text("BYE")
+                self.link.send_text(cmd.ABORT)
+                _, kv = self.link.recv_text(cmd.BYE)
                 self.proc.wait(timeout=30)
                 self.last_written = kv.get("time")
             except (LinkClosed, subprocess.TimeoutExpired, OSError):

@@ -6,6 +6,7 @@ ends; checked on the first frame):
     uint32 kind | uint32 ncols | uint64 nrows | payload
 
 kind 1 = float64 (nrows x ncols, row-major), 2 = int64 (nrows), 3 = UTF-8 text (nrows bytes).
+A text frame is a command, ``WORD key=value ...`` (the words: fluid_openfoam/commands.py).
 
 The coupler listens (Unix-domain socket by default, TCP for a fluid on another node) and the
 adapter connects. Every wait on the adapter polls the solver process, so a crashed or killed
@@ -23,6 +24,8 @@ import time
 from typing import Callable
 
 import numpy as np
+
+from .commands import ERROR
 
 FLOAT64, INT64, TEXT = 1, 2, 3
 _HEADER = struct.Struct("<IIQ")
@@ -132,8 +135,8 @@ class Link:
         kind, ncols, nrows = _HEADER.unpack(self._recv_exact(_HEADER.size))
         if kind == TEXT:
             text = bytes(self._recv_exact(nrows)).decode()
-            if text.startswith("ERROR "):
-                raise LinkClosed(text[6:])
+            if text.startswith(ERROR + " "):
+                raise LinkClosed(text[len(ERROR) + 1:])
             return text
         if kind == FLOAT64:
             data = self._recv_exact(8 * ncols * nrows)

@@ -1,7 +1,9 @@
 """The OpenFOAM side on real pimpleFoam runs of the flap's fluid case (small: a few windows).
 
 Asserted: exact prescribed motion, bit-identical rollback (Euler and backward), serial vs
-2 ranks force agreement, crash detection, bad-patch message, and the socket framing."""
+2 ranks force agreement, crash detection, bad-patch message, the socket framing, and that each
+contract call is done when it returns (a window is written by its own accept; an abort leaves
+the last accepted window on disk; calls out of order are refused by name)."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import pytest
 from cases.checks import fluid as chk
 from cases.perpendicular_flap.fluid_case import flap_fluid_case, motion_settings, write_flap_fluid
 from fluid_openfoam.participant import ADAPTER_LIB, OpenFOAMParticipant
-from coupler.participant import Window
+from coupler.participant import ParticipantError, Window
 from fluid_openfoam.protocol import Link
 
 pytestmark = pytest.mark.skipif(not ADAPTER_LIB.exists(), reason="adapter not built: run make setup")
@@ -119,3 +121,41 @@ def test_abort_writes_the_last_accepted_window():
     p.abort("window 3 diverged")        # window 3 was solved but never accepted
     assert p.last_written is not None and float(p.last_written) == pytest.approx(0.02)
     assert (d / "0.02" / "U").exists() and not (d / "0.03").exists()
+
+
+def started(tag: str) -> tuple[OpenFOAMParticipant, np.ndarray]:
+    d = write_flap_fluid(flap_fluid_case(dt=chk.DT, end_time=1.0), chk.case_dir(tag))
+    p = OpenFOAMParticipant(d, two_d=True)
+    return p, p.start()["fluid-points"].points
+
+
+def solve(p: OpenFOAMParticipant, x0: np.ndarray, w: Window) -> None:
+    p.solve_begin(w, {"Displacement": chk.bend(x0, w.t_end)})
+    p.solve_end()
+
+
+def test_accept_writes_its_own_window():
+    p, x0 = started("write")
+    w = Window(1, 0.0, chk.DT, write=True)
+    p.save_state()
+    solve(p, x0, w)
+    assert not (p.case_dir / "0.01").exists()      # solved, not yet accepted: nothing written
+    p.accept(w)
+    assert (p.case_dir / "0.01" / "U").exists()    # written before accept returned
+    p.finish()
+
+
+def test_abort_without_a_checkpoint_writes_nothing_unaccepted():
+    p, x0 = started("abort_no_save")
+    solve(p, x0, Window(1, 0.0, chk.DT))
+    p.accept(Window(1, 0.0, chk.DT))
+    solve(p, x0, Window(2, chk.DT, chk.DT))           # no save_state: cannot be undone
+    p.abort("window 2 diverged")
+    assert p.last_written is None and not (p.case_dir / "0.02").exists()
+
+
+def test_restore_without_save_is_refused():
+    p, x0 = started("no_save")
+    solve(p, x0, Window(1, 0.0, chk.DT))
+    with pytest.raises(ParticipantError, match="RESTORE without a SAVE"):
+        p.restore_state()

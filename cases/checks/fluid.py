@@ -161,9 +161,7 @@ def exchange_round_trip(p: OpenFOAMParticipant, n_points: int, repeats: int) -> 
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        p.link.send_text("EXCHANGE")
-        p._send_displacements(disp)
-        p.recv_forces()
+        p.exchange(disp)
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
 
@@ -177,16 +175,12 @@ def check_exchange(flap_step_s: float) -> dict:
         npts = meshes["fluid-points"].size
         out[f"exchange_ms_{tag}"] = 1e3 * exchange_round_trip(p, npts, 20)
         out[f"exchange_points_{tag}"] = npts
-        p.link.send_text("FINISH write=0")
-        p.link.recv_text("BYE")
-        p.proc.wait(timeout=60)
+        p.finish()
     d = write_flap_fluid(flap_fluid_case(dt=DT, end_time=1.0), case_dir("exchange_flap"))
     p = OpenFOAMParticipant(d, two_d=True)
     npts = p.start()["fluid-points"].size
     rt = exchange_round_trip(p, npts, 50)
-    p.link.send_text("FINISH write=0")
-    p.link.recv_text("BYE")
-    p.proc.wait(timeout=60)
+    p.finish()
     out["exchange_ms_flap"] = 1e3 * rt
     out["exchange_fraction"] = rt / flap_step_s
     return out

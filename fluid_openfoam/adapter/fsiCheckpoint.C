@@ -133,12 +133,7 @@ void collectAllTypes(const fvMesh& mesh, std::vector<std::unique_ptr<checkpointE
     collect<tensor, PatchField, GeoMesh>(mesh, entries);
 }
 
-//- Old-time levels are created lazily, on first use inside the first step, as a
-//  copy of the field at that moment (boundary values already updated for the
-//  step). A rollback cannot recreate that moment, so before the first checkpoint
-//  every vol and surface field gets the levels the time scheme needs, from the
-//  initial state (measured: without this, phi_0 differs after a repeated first
-//  window with the backward scheme).
+//- Give every vol and surface field the old-time levels the time scheme needs
 template<class Type, template<class> class PatchField, class GeoMesh>
 void createOldTimes(const fvMesh& mesh, label nLevels)
 {
@@ -162,30 +157,32 @@ label schemeLevels(const fvMesh& mesh)
 } // End anonymous namespace
 
 
+void prepareOldTimes(const fvMesh& mesh)
+{
+    // A dynamic mesh that has not moved yet has no motion flux; backward's
+    // meshPhi() reads its old level, created lazily in the first step. Move
+    // the mesh onto itself (zero swept volumes) so the flux and its old levels
+    // exist from the initial state, in single passes and repeats alike.
+    if (mesh.dynamic() && !mesh.moving())
+    {
+        const pointField p0(mesh.points());
+        const_cast<fvMesh&>(mesh).movePoints(p0);
+    }
+    const label n = schemeLevels(mesh);
+    if (mesh.moving())
+    {
+        const surfaceScalarField* phi = &mesh.phi();
+        for (label l = 0; l < n; ++l) phi = &phi->oldTime();
+    }
+    createOldTimes<scalar, fvPatchField, volMesh>(mesh, n);
+    createOldTimes<vector, fvPatchField, volMesh>(mesh, n);
+    createOldTimes<scalar, fvsPatchField, surfaceMesh>(mesh, n);
+    createOldTimes<vector, fvsPatchField, surfaceMesh>(mesh, n);
+}
+
+
 void checkpoint::save(const fvMesh& mesh)
 {
-    if (!valid_)
-    {
-        // A dynamic mesh that has not moved yet has no motion flux; backward's
-        // meshPhi() reads its old level, created lazily in the first step. Move
-        // the mesh onto itself (zero swept volumes) so the flux and its old levels
-        // exist from the initial state, in single passes and repeats alike.
-        if (mesh.dynamic() && !mesh.moving())
-        {
-            const pointField p0(mesh.points());
-            const_cast<fvMesh&>(mesh).movePoints(p0);
-        }
-        const label n = schemeLevels(mesh);
-        if (mesh.moving())
-        {
-            const surfaceScalarField* phi = &mesh.phi();
-            for (label l = 0; l < n; ++l) phi = &phi->oldTime();
-        }
-        createOldTimes<scalar, fvPatchField, volMesh>(mesh, n);
-        createOldTimes<vector, fvPatchField, volMesh>(mesh, n);
-        createOldTimes<scalar, fvsPatchField, surfaceMesh>(mesh, n);
-        createOldTimes<vector, fvsPatchField, surfaceMesh>(mesh, n);
-    }
     entries_.clear();
     time_ = mesh.time().value();
     timeIndex_ = mesh.time().timeIndex();

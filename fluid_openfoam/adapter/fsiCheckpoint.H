@@ -55,10 +55,18 @@ public:
 
     void save(const fvMesh& mesh);
     void restore(fvMesh& mesh) const;
-    bool valid() const { return valid_; }
-    label nFields() const { return label(entries_.size()); }
-    scalar time() const { return time_; }
 };
+
+//- Old-time levels are created lazily, on first use inside the first step, as
+//  a copy of the field at that moment (boundary values already updated for the
+//  step). A rollback cannot recreate that moment, so before the first step every
+//  vol and surface field gets the levels the time scheme needs (1 for Euler, 2
+//  otherwise) from the initial state, and a dynamic mesh is moved onto itself so
+//  its motion flux and the flux's old levels exist (measured: without this a
+//  repeated first window differed, U_0 boundary values with Euler, phi_0 and
+//  meshPhi_0 with backward). Done for every run, checkpointed or not, so a
+//  single pass and a repeated window take the same first step.
+void prepareOldTimes(const fvMesh& mesh);
 
 } // End namespace fsi
 } // End namespace Foam

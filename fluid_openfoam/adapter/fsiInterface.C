@@ -1,4 +1,5 @@
 #include "fsiInterface.H"
+#include "fsiCommands.H"
 #include "volFields.H"
 #include "pointFields.H"
 #include "fvcGrad.H"
@@ -139,7 +140,7 @@ void interface::sendGeometry(socketLink& link) const
         if (Pstream::master())
         {
             std::ostringstream os;
-            os << "PATCH name=" << names_[i] << " faces=" << Cf.size() << " points=" << pts.size();
+            os << command::PATCH << " name=" << names_[i] << " faces=" << Cf.size() << " points=" << pts.size();
             link.sendText(os.str());
             link.sendVectors(Cf);
             link.sendVectors(Sf);

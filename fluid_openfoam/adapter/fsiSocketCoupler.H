@@ -2,32 +2,15 @@
     fsiSocketCoupler: function object that puts pimpleFoam under the control of
     the Python coupler (fluid_openfoam/participant.py), over a local socket.
 
-    A thin forwarder: the socket is fsi::socketLink, the patches are
-    fsi::interface, the window state is fsi::checkpoint.
+    A forwarder: the coupled run is fsi::couplerSession (fsiCouplerSession.H:
+    the commands and what each does), which owns the link, the patches and the
+    window checkpoint.
 
     Hooks (v1912 order: runTime.run() calls execute() at the end of step n,
     which is also the start of step n+1; the constructor runs before step 1):
-      constructor : connect, send HELLO + geometry, obey commands for step 1
-      execute()   : send forces of the step just solved, obey commands
-
-    Commands (text frames, "WORD key=value ..."), answered in a loop until one
-    of ADVANCE / ITERATE / FINISH returns control to pimpleFoam:
-      POSITIONS               reply with the current patch point coordinates
-      EXCHANGE                read displacements (not applied), reply with forces:
-                              measures the link alone
-      ADVANCE write=W ckpt=C  accept the step: write fields if W, checkpoint if C,
-                              then read the displacements for the next step
-      ITERATE                 roll back to the checkpoint (start of the window),
-                              read new displacements, solve the window again
-      FINISH write=W          accept, write if W, end the run (endTime = now)
-      ABORT                   roll back to the start of the window (the last accepted
-                              state, if checkpointed), write it, end the run
-
-    The end time is extended while coupling (a step cannot be repeated once
-    time >= endTime) and set to the current time by FINISH. Fields are written
-    only when the coupler says so, after the window converged, so an
-    unconverged pass is never written; the case's writeControl should not
-    write by itself (the participant's case helper sets it so).
+      constructor, read()  : session start (once; a re-read of a modified
+                             controlDict leaves the link as it is)
+      execute()            : session afterStep
 
     Dictionary:
         type      fsiSocketCoupler;
@@ -46,9 +29,7 @@
 #define functionObjects_fsiSocketCoupler_H
 
 #include "fvMeshFunctionObject.H"
-#include "fsiSocket.H"
-#include "fsiInterface.H"
-#include "fsiCheckpoint.H"
+#include "fsiCouplerSession.H"
 
 namespace Foam
 {
@@ -59,16 +40,7 @@ class fsiSocketCoupler
 :
     public fvMeshFunctionObject
 {
-    fsi::socketLink link_;
-    autoPtr<fsi::interface> interface_;
-    fsi::checkpoint checkpoint_;
-    label nSteps_;
-    label nRepeats_;
-
-    //- Obey commands until one hands control back to the solver
-    void commandLoop(bool beforeFirstStep);
-    //- Stop with a message that the coupler also receives
-    void fail(const std::string& msg);
+    fsi::couplerSession session_;
 
 public:
 

@@ -20,9 +20,11 @@ Two kinds of plugins:
 
   A name defined twice by different providers is an error naming both.
 
-Every plugin class declares ``DEFAULTS`` (a dict of parameter -> default value, built on its
-parent's); :func:`check_params` rejects unknown keys. Configuration *parsing* stays in
-:mod:`coupler.config`; algorithms only receive validated keyword arguments.
+Every plugin class declares its case-file table (coupler/schema.py): ``DEFAULTS`` (a dict of
+parameter -> default value, built on its parent's) with ``UNITS``, or a ``SCHEMA``; a participant
+type may name its schema in its provider's ``PARTICIPANT_SCHEMAS`` so that validating needs no
+import of the solver. :func:`check_params` rejects unknown keys. Configuration *parsing* stays
+in :mod:`coupler.config`; algorithms only receive validated keyword arguments.
 """
 
 from __future__ import annotations
@@ -117,9 +119,8 @@ def _import_path(path: str):
     return obj
 
 
-def participant_types() -> dict[str, str]:
-    """All short participant type names known to this installation -> import path."""
-    table: dict[str, tuple[str, str]] = {k: (v, "coupler (built-in)") for k, v in BUILTIN_PARTICIPANTS.items()}
+def _providers() -> list[tuple[str, object]]:
+    """The ``participant_types`` modules of the project rooms and the entry-point packages."""
     providers = []
     for pkg in PROVIDER_PACKAGES:
         name = f"{pkg}.participant_types"
@@ -133,7 +134,13 @@ def participant_types() -> dict[str, str]:
             providers.append((f"entry point {ep.name}", ep.load()))
         except Exception:  # a broken third-party plugin must not break the coupler
             continue
-    for origin, mod in providers:
+    return providers
+
+
+def participant_types() -> dict[str, str]:
+    """All short participant type names known to this installation -> import path."""
+    table: dict[str, tuple[str, str]] = {k: (v, "coupler (built-in)") for k, v in BUILTIN_PARTICIPANTS.items()}
+    for origin, mod in _providers():
         types = getattr(mod, "PARTICIPANT_TYPES", mod if isinstance(mod, dict) else {})
         for short, path in dict(types).items():
             if short in table and table[short][0] != path:
@@ -144,20 +151,40 @@ def participant_types() -> dict[str, str]:
     return {k: v[0] for k, v in table.items()}
 
 
+def _class_path(type_name: str) -> str:
+    if ":" in type_name:
+        return type_name
+    table = participant_types()
+    if type_name not in table:
+        raise PluginError(
+            f"unknown participant type {type_name!r}; known: {', '.join(sorted(table))} "
+            f"(or give an import path 'package.module:Class')"
+        )
+    return table[type_name]
+
+
 def participant_class(type_name: str):
     """Resolve a participant ``type`` string to its class (see the module docstring)."""
     from .participant import Participant
 
-    if ":" in type_name:
-        cls = _import_path(type_name)
-    else:
-        table = participant_types()
-        if type_name not in table:
-            raise PluginError(
-                f"unknown participant type {type_name!r}; known: {', '.join(sorted(table))} "
-                f"(or give an import path 'package.module:Class')"
-            )
-        cls = _import_path(table[type_name])
+    cls = _import_path(_class_path(type_name))
     if not (isinstance(cls, type) and issubclass(cls, Participant)):
         raise PluginError(f"participant type {type_name!r} resolves to {cls!r}, not a Participant subclass")
     return cls
+
+
+def participant_schema(type_name: str):
+    """The declared case-file table of a participant type (coupler/schema.py), or None if the
+    type declares none. A provider that names the schema in ``PARTICIPANT_SCHEMAS`` (short name
+    -> "module:attribute") spares importing the class: validating a case file then starts and
+    imports no solver (no dolfinx for the FEniCSx wall)."""
+    from .schema import schema_of
+
+    _class_path(type_name)   # an unknown type is an error here already
+    title = f"participant type {type_name!r}"
+    if ":" not in type_name:
+        for _, mod in _providers():
+            path = getattr(mod, "PARTICIPANT_SCHEMAS", {}).get(type_name)
+            if path:
+                return _import_path(path).extend(title=title)
+    return schema_of(participant_class(type_name), title)

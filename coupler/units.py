@@ -38,6 +38,9 @@ def quantity(value, dimension: str) -> float:
         raise UnitError(f"cannot read {value!r} as '<number> <unit>'")
     num, unit = float(m.group(1)), m.group(2)
     table = UNITS[dimension]
+    if not unit and "" not in table:
+        raise UnitError(f"{value!r} is a string without a unit: give a number (SI) or '<number> <unit>' "
+                        f"with a {dimension} unit ({', '.join(table)})")
     if unit not in table:
         raise UnitError(
             f"unit {unit!r} is not a {dimension} unit (use one of: {', '.join(u for u in table if u) or 'none'})"

@@ -36,6 +36,7 @@ import numpy as np
 from coupler.participant import InterfaceMesh, Needs, Participant, ParticipantError, Window
 
 from . import commands as cmd
+from . import config as fluid_config
 from .case_setup import foam_env, set_address
 from .protocol import Link, LinkClosed
 
@@ -73,32 +74,20 @@ class OpenFOAMParticipant(Participant):
     ``mpirun.openmpi -np N pimpleFoam -parallel`` on a decomposed case.
     """
 
-    # Case-file table ([participants.<name>], type = "openfoam"):
-    DEFAULTS = {
-        "work_dir": "",        # where the OpenFOAM case is (or is written), relative to the cwd
-        "generator": "",       # "module:function" writing the case: f(work_dir, **generator_params)
-        "generator_params": {},
-        "dt": 0.0,             # window size the case is written for (checked at the first window)
-        "n_procs": 1,
-        "two_d": False,
-        "moving": True,
-        "address": "",         # unix:/path or tcp:host:port (default: a socket in the case)
-    }
+    SCHEMA = fluid_config.SCHEMA   # the case-file table (fluid_openfoam/config.py)
 
     @classmethod
     def from_config(cls, name: str, params: dict, case_dir=None) -> "OpenFOAMParticipant":
-        p = {**cls.DEFAULTS, **params}
-        unknown = sorted(set(params) - set(cls.DEFAULTS))
-        if unknown:
-            raise ValueError(f"unknown key(s) {', '.join(unknown)}; known: {', '.join(cls.DEFAULTS)}")
-        if not p["work_dir"]:
-            raise ValueError("key 'work_dir' (the OpenFOAM case folder) is missing")
-        obj = cls(p["work_dir"], name=name, n_procs=int(p["n_procs"]), two_d=bool(p["two_d"]),
-                  moving=bool(p["moving"]), address=p["address"] or None)
+        """Construct (nothing started) from the case-file table, the run's ``dt`` included:
+        the generator writes the case for that deltaT, with the table's mesh motion."""
+        p = fluid_config.validate(params, str(case_dir or "<case>"), f"participants.{name}")
+        obj = cls(p["work_dir"], name=name, n_procs=p["n_procs"], two_d=p["two_d"], moving=p["moving"],
+                  address=p["address"] or None)
         if p["generator"]:
-            obj.generator = (p["generator"], dict(p["generator_params"], dt=p["dt"] or None,
-                                                  n_procs=int(p["n_procs"]), moving=bool(p["moving"])))
-        obj.expected_dt = float(p["dt"]) or None
+            args = dict(p["generator_params"], dt=p["dt"], n_procs=p["n_procs"], moving=p["moving"])
+            if p.get("mesh_motion") is not None:
+                args["motion"] = p["mesh_motion"]
+            obj.generator = (p["generator"], args)
         return obj
 
     def __init__(self, case_dir: Path, name: str = "fluid", n_procs: int = 1, two_d: bool = False,

@@ -1,8 +1,10 @@
 """dynamicMeshDict content (what ``FluidCase.motion`` expects) from a case file's mesh-motion
-section, validated up front (docs/decisions.md decision 6: an unknown key or a bad value is an error
-that names the key and the file).
+section, validated up front against :data:`SCHEMA` (coupler/schema.py; docs/decisions.md decision 6:
+an unknown key or a bad value is a ConfigError that names the key and the file). In a case file
+the section is the fluid participant's ``[participants.fluid.mesh_motion]`` table, checked by
+``python -m coupler validate``.
 
-A section, e.g. ``[fluid.mesh_motion]`` in a case TOML::
+A section, e.g. ``[participants.fluid.mesh_motion]`` in a case TOML::
 
     method    = "seed"          # uniform | inverseDistance | quadraticInverseDistance | seed
     n         = 2               # seed only: stiffening exponent of seed 001 Eq. 27, 0..10
@@ -14,7 +16,7 @@ A section, e.g. ``[fluid.mesh_motion]`` in a case TOML::
     tolerance = 1e-10           # cellDisplacement linear-solver tolerance (really reached, see
                                 # LINEAR_SOLVER below)
 
-    [fluid.mesh_motion.quality] # the guard's thresholds (mesh_motion.guard)
+    [participants.fluid.mesh_motion.quality]   # the guard's thresholds (mesh_motion.guard)
     min_volume_ratio = 0.05
     min_determinant  = 0.001
     max_non_orthogonality = 80
@@ -32,7 +34,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from coupler.schema import ConfigError, Key, Table, Where
 from fluid_openfoam.foam_dict import Raw
+
+__all__ = ["ConfigError", "SCHEMA", "parse", "parse_quality", "from_section", "motion_dict"]
 
 ROOT = Path(__file__).resolve().parents[1]
 MOTION_LIB = ROOT / "build" / "lib" / "libfsiMeshMotion.so"
@@ -41,7 +46,6 @@ METHODS = ("uniform", "inverseDistance", "quadraticInverseDistance", "seed")
 MEASURES = ("shape", "volume")
 BASES = ("uniform", "inverseDistance", "quadraticInverseDistance")
 SOLVERS = {"laplacian": "displacementLaplacian", "elastic": "displacementSBRStress"}
-KEYS = ("method", "n", "measure", "base", "patches", "solver", "tolerance", "quality")
 QUALITY_KEYS = {"min_volume_ratio": "minVolumeRatio", "min_determinant": "minDeterminant",
                 "max_non_orthogonality": "maxNonOrtho", "max_skewness": "maxSkewness"}
 
@@ -51,10 +55,6 @@ QUALITY_KEYS = {"min_volume_ratio": "minVolumeRatio", "min_determinant": "minDet
 # (docs/decisions.md). A floor of sweeps (minIter) makes the solve real; the value below was
 # measured on the flap mesh (docs/mesh_motion.md, "Linear solver").
 MIN_ITER = 200
-
-
-class MotionConfigError(ValueError):
-    """A bad mesh-motion section; the message names the key and the file."""
 
 
 @dataclass(frozen=True)
@@ -81,70 +81,58 @@ class MotionSpec:
     quality: Quality = field(default_factory=Quality)
 
 
-def _number(sec: dict, key: str, where: str, lo: float | None = None, hi: float | None = None) -> float:
-    v = sec[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise MotionConfigError(f"{where}: key {key!r} must be a number, got {v!r}")
-    if (lo is not None and v < lo) or (hi is not None and v > hi):
-        raise MotionConfigError(f"{where}: key {key!r} = {v!r} is outside [{lo}, {hi}]")
-    return float(v)
-
-
-def parse(section: dict, source: str = "<case file>", mesh_patches=None) -> MotionSpec:
-    """Validate a mesh-motion section; ``mesh_patches`` (optional) are the mesh's patch names,
-    so a misspelt patch is caught before any solver starts."""
-    where = f"{source} [mesh_motion]"
-    if not isinstance(section, dict):
-        raise MotionConfigError(f"{where}: expected a table, got {type(section).__name__}")
-    for k in section:
-        if k not in KEYS:
-            raise MotionConfigError(f"{where}: unknown key {k!r} (allowed: {', '.join(KEYS)})")
-    if "method" not in section:
-        raise MotionConfigError(f"{where}: missing key 'method' (one of {', '.join(METHODS)})")
-    method = section["method"]
-    if method not in METHODS:
-        raise MotionConfigError(f"{where}: key 'method' = {method!r} is not one of {', '.join(METHODS)}")
-    if method != "seed":
+def _seed_only(values: dict, where: Where) -> None:
+    if values["method"] != "seed":
         for k in ("n", "measure", "base"):
-            if k in section:
-                raise MotionConfigError(f"{where}: key {k!r} only applies to method = \"seed\"")
-    n = _number(section, "n", where, 0, 10) if "n" in section else 2.0
-    measure = section.get("measure", "shape")
-    if measure not in MEASURES:
-        raise MotionConfigError(f"{where}: key 'measure' = {measure!r} is not one of {', '.join(MEASURES)}")
-    base = section.get("base", "uniform")
-    if base not in BASES:
-        raise MotionConfigError(f"{where}: key 'base' = {base!r} is not one of {', '.join(BASES)}")
-    patches = section.get("patches", [])
-    if not isinstance(patches, (list, tuple)) or not all(isinstance(p, str) for p in patches):
-        raise MotionConfigError(f"{where}: key 'patches' must be a list of patch names")
-    distance = method in ("inverseDistance", "quadraticInverseDistance") or \
-        (method == "seed" and base != "uniform")
-    if distance and not patches:
-        raise MotionConfigError(f"{where}: key 'patches' is required for a distance-based diffusivity")
+            if k in values:
+                raise where.at(k).err('only applies to method = "seed"')
+
+
+def _distance_patches(values: dict, where: Where) -> None:
+    distance = values["method"] in ("inverseDistance", "quadraticInverseDistance") or \
+        (values["method"] == "seed" and values.get("base", "uniform") != "uniform")
+    if distance and not values["patches"]:
+        raise where.at("patches").err("required for a distance-based diffusivity (the moving walls)")
+
+
+QUALITY = Table({
+    "min_volume_ratio": Key(None, kind=float, low=0.0, high=1.0),
+    "min_determinant": Key(None, kind=float, low=0.0, high=1.0),
+    "max_non_orthogonality": Key(None, kind=float, low=0.0, high=90.0),
+    "max_skewness": Key(None, kind=float, low=0.0),
+}, title="mesh-quality guard")
+
+# Defaults of n, measure, base and solver depend on the method: parse() applies them.
+SCHEMA = Table({
+    "method": Key(kind=str, choices=METHODS),
+    "n": Key(None, kind=float, low=0.0, high=10.0, doc="stiffening exponent of seed 001 Eq. 27"),
+    "measure": Key(None, kind=str, choices=MEASURES),
+    "base": Key(None, kind=str, choices=BASES),
+    "patches": Key([], items=Key(kind=str)),
+    "solver": Key(None, kind=str, choices=tuple(SOLVERS)),
+    "tolerance": Key(1e-10, low=1e-16, high=1e-3),
+    "quality": Key({}, table=QUALITY),
+}, title="mesh motion", rules=(_seed_only, _distance_patches))
+
+
+def parse(section: dict, source: str = "<case file>", mesh_patches=None, key: str = "mesh_motion") -> MotionSpec:
+    """Validate a mesh-motion section (:data:`SCHEMA`; errors name ``source`` and ``key``);
+    ``mesh_patches`` (optional) are the mesh's patch names, so a misspelt patch is caught
+    before any solver starts."""
+    where = Where(source, key)
+    v = SCHEMA.check(section, where)
     if mesh_patches is not None:
-        for p in patches:
+        for p in v["patches"]:
             if p not in mesh_patches:
-                raise MotionConfigError(f"{where}: key 'patches': no patch {p!r} in the mesh "
-                                        f"(patches: {', '.join(mesh_patches)})")
+                raise where.at("patches").err(f"no patch {p!r} in the mesh (patches: {', '.join(mesh_patches)})")
     # the seed's mesh is an elastostatic body (Eq. 28): linear-elastic solver by default
-    solver = section.get("solver", "elastic" if method == "seed" else "laplacian")
-    if solver not in SOLVERS:
-        raise MotionConfigError(f"{where}: key 'solver' = {solver!r} is not one of {', '.join(SOLVERS)}")
-    tol = _number(section, "tolerance", where, 1e-16, 1e-3) if "tolerance" in section else 1e-10
-    quality = parse_quality(section.get("quality", {}), f"{where}.quality")
-    return MotionSpec(method, n, measure, base, tuple(patches), solver, tol, quality)
+    solver = v.get("solver") or ("elastic" if v["method"] == "seed" else "laplacian")
+    return MotionSpec(v["method"], v.get("n", 2.0), v.get("measure", "shape"), v.get("base", "uniform"),
+                      tuple(v["patches"]), solver, v["tolerance"], Quality(**v["quality"]))
 
 
-def parse_quality(sec: dict, where: str) -> Quality:
-    if not isinstance(sec, dict):
-        raise MotionConfigError(f"{where}: expected a table")
-    for k in sec:
-        if k not in QUALITY_KEYS:
-            raise MotionConfigError(f"{where}: unknown key {k!r} (allowed: {', '.join(QUALITY_KEYS)})")
-    lims = {"min_volume_ratio": (0, 1), "min_determinant": (0, 1),
-            "max_non_orthogonality": (0, 90), "max_skewness": (0, None)}
-    return Quality(**{k: _number(sec, k, where, *lims[k]) for k in sec})
+def parse_quality(sec: dict, source: str, key: str = "quality") -> Quality:
+    return Quality(**QUALITY.check(sec, Where(source, key)))
 
 
 def _diffusivity_words(kind: str, patches: tuple[str, ...]) -> str:

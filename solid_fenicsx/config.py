@@ -1,87 +1,118 @@
-"""Validation of the solid participant's case-file table (kept out of the solver classes).
+"""The solid participant's case-file table (``type = "fenicsx-wall"``), declared once with the
+coupler's schema (coupler/schema.py) and kept out of the solver classes.
 
-Every key is checked up front: an unknown key, a wrong type or a missing key is an error that
-names the key and the case file. See docs/solid.md for the table.
+This module imports no dolfinx: ``python -m coupler validate`` reads :data:`SCHEMA` through
+``solid_fenicsx/participant_types.py`` and checks the table before anything starts. The window
+size is the run's (``[run] dt``); the wall takes one time step per coupling window. See
+docs/solid.md for the table.
 """
 
 from __future__ import annotations
 
+from coupler.schema import ConfigError, Key, OneOf, Table, Where
+
 from .materials import Material
 
-TOP_KEYS = {
-    "type": str, "name": str, "mesh": dict, "materials": dict, "model": str, "degree": int,
-    "time": dict, "dt": float, "wet": (int, list), "clamp": list, "fix": dict, "load": str,
-    "gravity": list, "mesh_name": str, "read_data": str, "write_data": str, "output": dict,
-    "newton": dict, "force_spread": bool,
-}
-REQUIRED = ("mesh", "materials", "wet")
-MESH_KEYS = {
-    "ring": {"kind", "radii", "n_circ", "n_rad", "sector", "length", "n_axial", "order", "quads"},
-    "rectangle": {"kind", "x0", "x1", "nx", "ny", "quads", "diagonal"},
-    "gmsh": {"kind", "file", "gdim"},
-}
-TIME_KEYS = {"scheme", "beta", "gamma", "rho_inf"}
-OUTPUT_KEYS = {"dir", "stress", "axis"}
-NEWTON_KEYS = {"rtol", "atol", "max_it", "warm_start"}
-MATERIAL_KEYS = {"E", "nu", "rho", "mu"}
+__all__ = ["ConfigError", "SCHEMA", "validate", "materials", "fixed", "wet_tags"]
+
+MODELS = ("linear", "svk", "neohookean")          # solver.MODELS (kept free of dolfinx here)
+SCHEMES = ("newmark", "generalized_alpha", "quasi_static")
+LENGTHS = Key(kind=list, items=Key(unit="length"))
+TAGS = Key([], items=Key(kind=int))
 
 
-class ConfigError(ValueError):
-    pass
-
-
-def _check(table: dict, allowed, where: str, source: str):
-    for k in table:
-        if k not in allowed:
-            raise ConfigError(f"{source}: unknown key {where}{k!r} (allowed: {sorted(allowed)})")
-
-
-def validate(cfg: dict, source: str = "<case>") -> dict:
-    """Return a normalised copy of the participant table ``cfg`` or raise ConfigError."""
-    cfg = dict(cfg)
-    _check(cfg, TOP_KEYS, "", source)
-    for k in REQUIRED:
-        if k not in cfg:
-            raise ConfigError(f"{source}: missing key {k!r}")
-    for k, typ in TOP_KEYS.items():
-        if k in cfg:
-            v = cfg[k]
-            ok = isinstance(v, (int, float)) and not isinstance(v, bool) if typ is float else isinstance(v, typ)
-            if not ok:
-                tn = " or ".join(t.__name__ for t in typ) if isinstance(typ, tuple) else typ.__name__
-                raise ConfigError(f"{source}: key {k!r} must be {tn}, got {type(v).__name__}")
-    mesh = cfg["mesh"]
-    kind = mesh.get("kind")
-    if kind not in MESH_KEYS:
-        raise ConfigError(f"{source}: mesh.kind must be one of {sorted(MESH_KEYS)}, got {kind!r}")
-    _check(mesh, MESH_KEYS[kind], "mesh.", source)
-    mats = {}
-    for tag, m in cfg["materials"].items():
+def _cell_tags(values: dict, where: Where) -> None:
+    for tag in values:
         try:
-            itag = int(tag)
+            int(tag)
         except ValueError:
-            raise ConfigError(f"{source}: materials key {tag!r} must be an integer cell tag") from None
-        if not isinstance(m, dict):
-            raise ConfigError(f"{source}: materials.{tag} must be a table")
-        _check(m, MATERIAL_KEYS, f"materials.{tag}.", source)
-        try:
-            if "mu" in m:
-                mats[itag] = Material.from_mu(float(m["mu"]), float(m["nu"]), float(m.get("rho", 0.0)))
-            else:
-                mats[itag] = Material(float(m["E"]), float(m["nu"]), float(m.get("rho", 0.0)))
-        except KeyError as e:
-            raise ConfigError(f"{source}: materials.{tag} misses {e.args[0]!r}") from None
-        except ValueError as e:
-            raise ConfigError(f"{source}: materials.{tag}: {e}") from None
-    cfg["materials"] = mats
-    _check(cfg.get("time", {}), TIME_KEYS, "time.", source)
-    _check(cfg.get("output", {}), OUTPUT_KEYS, "output.", source)
-    _check(cfg.get("newton", {}), NEWTON_KEYS, "newton.", source)
-    if cfg.get("load", "force") not in ("force", "traction"):
-        raise ConfigError(f"{source}: load must be 'force' or 'traction', got {cfg['load']!r}")
-    if cfg.get("model", "linear") not in ("linear", "svk", "neohookean"):
-        raise ConfigError(f"{source}: model must be linear | svk | neohookean, got {cfg['model']!r}")
-    if isinstance(cfg["wet"], list) and not all(isinstance(t, int) for t in cfg["wet"]):
-        raise ConfigError(f"{source}: key 'wet' must be a facet tag or a list of facet tags")
-    cfg["fix"] = {int(k): [int(c) for c in v] for k, v in cfg.get("fix", {}).items()}
-    return cfg
+            raise where.at(str(tag)).err("must be an integer tag (a gmsh physical group)") from None
+
+
+def _material(values: dict, where: Where) -> None:
+    """Exactly one of E and mu; the constants of a real material (materials.Material)."""
+    if (values.get("E") is None) == (values.get("mu") is None):
+        raise where.err("give exactly one of E (Young's modulus) and mu (shear modulus), with nu")
+    try:
+        if values.get("mu") is not None:
+            Material.from_mu(values["mu"], values["nu"], values["rho"])
+        else:
+            Material(values["E"], values["nu"], values["rho"])
+    except ValueError as exc:
+        raise where.err(str(exc)) from None
+
+
+MATERIAL = Table({
+    "E": Key(None, unit="pressure"),
+    "mu": Key(None, unit="pressure"),
+    "nu": Key(kind=float),
+    "rho": Key(0.0, unit="density"),
+}, rules=(_material,))
+
+MESH = OneOf("kind", {
+    "ring": Table({
+        "radii": Key(kind=list, items=Key(unit="length"), doc="r_0 < ... < r_N of the N layers"),
+        "n_circ": Key(16, low=1), "n_rad": Key(2, kind=(int, list)),
+        "sector": Key("quarter", choices=("quarter", "full")), "length": Key(None, unit="length"),
+        "n_axial": Key(10, low=1), "order": Key(2, low=1), "quads": Key(False),
+    }),
+    "rectangle": Table({
+        "x0": LENGTHS, "x1": LENGTHS, "nx": Key(kind=int, low=1), "ny": Key(kind=int, low=1),
+        "quads": Key(False),
+        "diagonal": Key("crossed", choices=("crossed", "left", "right", "left_right", "right_left")),
+    }),
+    "gmsh": Table({"file": Key(kind=str), "gdim": Key(3, choices=(2, 3))}),
+})
+
+SCHEMA = Table({
+    "name": Key(None, kind=str),
+    "mesh": Key(table=MESH),
+    "materials": Key(table=Table(values=Key(table=MATERIAL), rules=(_cell_tags,)),
+                     doc="cell tag -> { E or mu, nu, rho }"),
+    "model": Key("linear", choices=MODELS),
+    "degree": Key(2, low=1),
+    "dt": Key(kind=float, unit="time", above=0.0, run="dt",
+              doc="the time step; a case file gives it once, as [run] dt"),
+    "time": Key({}, table=Table({
+        "scheme": Key("newmark", choices=SCHEMES), "beta": Key(None, kind=float),
+        "gamma": Key(None, kind=float), "rho_inf": Key(None, kind=float, low=0.0, high=1.0)})),
+    "wet": Key(kind=(int, list), items=Key(kind=int), doc="the wet facet tag(s)"),
+    "clamp": TAGS,
+    "fix": Key({}, table=Table(values=TAGS, rules=(_cell_tags,)),
+               doc="facet tag -> fixed displacement components"),
+    "load": Key("force", choices=("force", "traction")),
+    "gravity": Key(None, kind=list, items=Key(kind=float)),
+    "mesh_name": Key("solid_wet"),
+    "read_data": Key(None, kind=str),
+    "write_data": Key("Displacement"),
+    "output": Key(None, table=Table({"dir": Key(kind=str), "stress": Key(True), "axis": Key(None, kind=dict)})),
+    "newton": Key({}, table=Table({"rtol": Key(1e-10, above=0.0), "atol": Key(1e-12, low=0.0),
+                                   "max_it": Key(30, low=1), "warm_start": Key(True)})),
+    "force_spread": Key(True, doc="degree > 1: spread vertex forces as the conservative P1 traction"),
+}, title="participant type 'fenicsx-wall'")
+
+
+def validate(cfg: dict, source: str = "<case>", key: str = "") -> dict:
+    """The checked table (defaults filled in, numbers of a unit in SI) or a ConfigError naming
+    ``source`` and the key (below ``key``, e.g. ``participants.solid``)."""
+    return SCHEMA.check(dict(cfg), Where(source, key))
+
+
+def materials(table: dict) -> dict[int, Material]:
+    """{cell tag: Material} of a checked ``materials`` table."""
+    out = {}
+    for tag, m in table.items():
+        if m.get("mu") is not None:
+            out[int(tag)] = Material.from_mu(float(m["mu"]), float(m["nu"]), float(m["rho"]))
+        else:
+            out[int(tag)] = Material(float(m["E"]), float(m["nu"]), float(m["rho"]))
+    return out
+
+
+def fixed(table: dict) -> dict[int, list[int]]:
+    """{facet tag: [components]} of a checked ``fix`` table."""
+    return {int(k): [int(c) for c in v] for k, v in table.items()}
+
+
+def wet_tags(wet) -> list[int]:
+    return [int(t) for t in wet] if isinstance(wet, list) else [int(wet)]

@@ -25,7 +25,7 @@ import numpy as np
 
 from coupler.participant import InterfaceMesh, Needs, Participant, Window
 
-from .config import validate
+from . import config as wall_config
 from .interface import VertexInterface
 from .meshes import WallMesh, gmsh_file_mesh, rectangle_mesh, ring_mesh
 from .solver import WallSolver
@@ -45,15 +45,17 @@ class FenicsxWallParticipant(Participant):
     """Solid participant. Build it from a case-file table (:meth:`from_config`) or from a
     ready :class:`WallSolver` (``solver=``, ``wet=``)."""
 
+    SCHEMA = wall_config.SCHEMA   # the case-file table (solid_fenicsx/config.py)
+
     def __init__(self, *, solver: WallSolver | None = None, config: dict | None = None,
                  wet: int | None = None, load: str = "force", name: str = "solid",
                  mesh_name: str = "solid_wet", read_data: str | None = None,
                  write_data: str = "Displacement", output: dict | None = None,
-                 source: str = "<case>"):
+                 source: str = "<case>", key: str = ""):
         super().__init__()
         if (solver is None) == (config is None):
             raise ValueError("give exactly one of solver= or config=")
-        self._config = validate(config, source) if config is not None else None
+        self._config = wall_config.validate(config, source, key) if config is not None else None
         c = self._config or {}
         self.name = c.get("name", name)
         self.load = c.get("load", load)
@@ -68,8 +70,7 @@ class FenicsxWallParticipant(Participant):
             raise ValueError("wet facet tag missing")
         self.output_cfg = c.get("output", output)
         # degree > 1: spread vertex forces as the conservative P1 traction (see solve)
-        self._smooth_forces = bool(c.get("force_spread", True)) and int(c.get("degree", 2)) > 1 \
-            if solver is None else False
+        self._smooth_forces = bool(c["force_spread"]) and c["degree"] > 1 if solver is None else False
         self.solver = solver
         linear = (c.get("model", "linear") == "linear") if solver is None else solver.linear
         self.needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=linear)
@@ -81,8 +82,9 @@ class FenicsxWallParticipant(Participant):
     def from_config(cls, name, params: dict | None = None, case_dir=None, *,
                     source: str | None = None) -> "FenicsxWallParticipant":
         """Build from a case-file table, nothing started. The coupler's case runner calls
-        ``from_config(name, params, case_dir)`` (coupler/participant.py); ``from_config(table)``
-        also works. Relative ``mesh.file`` and ``output.dir`` are taken from ``case_dir``."""
+        ``from_config(name, params, case_dir)`` with the checked table, the run's ``dt``
+        included (coupler/participant.py); ``from_config(table)`` also works, ``dt`` in the
+        table. Relative ``mesh.file`` and ``output.dir`` are taken from ``case_dir``."""
         if isinstance(name, dict):
             config, name = dict(name), None
         else:
@@ -95,8 +97,8 @@ class FenicsxWallParticipant(Participant):
                 config["mesh"] = dict(config["mesh"], file=str(base / config["mesh"]["file"]))
             if isinstance(config.get("output"), dict) and "dir" in config["output"]:
                 config["output"] = dict(config["output"], dir=str(base / config["output"]["dir"]))
-        src = source or (f"{case_dir}: participants.{name}" if name is not None else "<case>")
-        obj = cls(config=config, source=src)
+        obj = cls(config=config, source=source or str(case_dir or "<case>"),
+                  key=f"participants.{name}" if name is not None else "")
         obj.case_dir = case_dir
         return obj
 
@@ -109,16 +111,16 @@ class FenicsxWallParticipant(Participant):
     def _build_solver(self) -> WallSolver:
         c = self._config
         wall = build_mesh(c["mesh"])
-        newton = c.get("newton", {})
-        t = dict(c.get("time", {}))
-        scheme = {"kind": t.pop("scheme", "newmark"), **t}
+        newton = c["newton"]
+        t = dict(c["time"])
+        scheme = {"kind": t.pop("scheme"), **t}
+        spread = self.load == "traction" or self._smooth_forces
         return WallSolver(
-            wall, c["materials"], model=c.get("model", "linear"), degree=c.get("degree", 2),
-            scheme=scheme, dt=float(c.get("dt", 1e-3)), clamp=c.get("clamp", []),
-            fix=c.get("fix", {}), traction_tags=([int(t) for t in c["wet"]] if isinstance(c["wet"], list) else [int(c["wet"])]) if (self.load == "traction" or self._smooth_forces) else [],
-            gravity=c.get("gravity"), newton_rtol=newton.get("rtol", 1e-10),
-            newton_atol=newton.get("atol", 1e-12), newton_max_it=newton.get("max_it", 30),
-            warm_start=newton.get("warm_start", True))
+            wall, wall_config.materials(c["materials"]), model=c["model"], degree=c["degree"],
+            scheme=scheme, dt=c["dt"], clamp=c["clamp"], fix=wall_config.fixed(c["fix"]),
+            traction_tags=wall_config.wet_tags(c["wet"]) if spread else [],
+            gravity=c.get("gravity"), newton_rtol=newton["rtol"], newton_atol=newton["atol"],
+            newton_max_it=newton["max_it"], warm_start=newton["warm_start"])
 
     # -- contract -----------------------------------------------------------------------------
     def start(self) -> dict[str, InterfaceMesh]:

@@ -9,7 +9,7 @@ import pytest
 
 from mesh_motion import distortion as dist
 from mesh_motion import settings
-from mesh_motion.settings import MotionConfigError
+from mesh_motion.settings import ConfigError
 
 CUBE = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0],
                  [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]], float)
@@ -48,20 +48,20 @@ def test_stiffening_law():
 
 
 @pytest.mark.parametrize("section, message", [
-    ({}, "missing key 'method'"),
-    ({"method": "laplace"}, "key 'method' = 'laplace'"),
-    ({"method": "seed", "nn": 2}, "unknown key 'nn'"),
-    ({"method": "seed", "n": 11}, "key 'n' = 11 is outside"),
-    ({"method": "seed", "n": "2"}, "key 'n' must be a number"),
-    ({"method": "uniform", "n": 2}, "key 'n' only applies"),
-    ({"method": "seed", "measure": "jacobian"}, "key 'measure' = 'jacobian'"),
-    ({"method": "inverseDistance"}, "key 'patches' is required"),
+    ({}, "mesh_motion.method: missing required key"),
+    ({"method": "laplace"}, "mesh_motion.method: 'laplace' is not one of"),
+    ({"method": "seed", "nn": 2}, "mesh_motion.nn: unknown key"),
+    ({"method": "seed", "n": 11}, "mesh_motion.n: must be <= 10"),
+    ({"method": "seed", "n": "2"}, "mesh_motion.n: must be a number"),
+    ({"method": "uniform", "n": 2}, "mesh_motion.n: only applies"),
+    ({"method": "seed", "measure": "jacobian"}, "mesh_motion.measure: 'jacobian' is not one of"),
+    ({"method": "inverseDistance"}, "mesh_motion.patches: required"),
     ({"method": "inverseDistance", "patches": ["flapp"]}, "no patch 'flapp'"),
-    ({"method": "seed", "solver": "fem"}, "key 'solver' = 'fem'"),
-    ({"method": "seed", "quality": {"max_skew": 4}}, "unknown key 'max_skew'"),
+    ({"method": "seed", "solver": "fem"}, "mesh_motion.solver: 'fem' is not one of"),
+    ({"method": "seed", "quality": {"max_skew": 4}}, "mesh_motion.quality.max_skew: unknown key"),
 ])
 def test_settings_validation_names_the_key(section, message):
-    with pytest.raises(MotionConfigError, match=message) as exc:
+    with pytest.raises(ConfigError, match=message) as exc:
         settings.parse(section, "case.toml", mesh_patches=["flap", "inlet"])
     assert "case.toml" in str(exc.value)
 

@@ -352,7 +352,7 @@ def test_gmsh_file_layers_uniaxial(tmp_path):
     E1, E2, nu, t = 2e6, 5e5, 0.0, 1e3
     cfg = {"mesh": {"kind": "gmsh", "file": str(path), "gdim": 2},
            "materials": {"1": {"E": E1, "nu": nu}, "2": {"E": E2, "nu": nu}}, "wet": 12,
-           "fix": {"11": [0], "13": [1]}, "load": "traction", "time": {"scheme": "quasi_static"}}
+           "fix": {"11": [0], "13": [1]}, "load": "traction", "time": {"scheme": "quasi_static"}, "dt": 1.0}
     p = FenicsxWallParticipant.from_config(cfg)
     m = p.start()[p.mesh_name]
     tr = np.zeros((m.size, 3)); tr[:, 0] = t

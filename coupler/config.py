@@ -81,11 +81,15 @@ class ParticipantConfig:
     name: str
     type: str
     params: dict = field(default_factory=dict)   # validated; the run's dt included
+    path: Path | str = "<case>"
 
     @property
     def cls(self) -> type:
         """The participant class, imported only when the case is built (not to validate)."""
-        return plugins.participant_class(self.type)
+        try:
+            return plugins.participant_class(self.type)
+        except plugins.PluginError as exc:
+            raise Where(self.path, f"participants.{self.name}.type").err(str(exc)) from None
 
 
 @dataclass
@@ -261,10 +265,10 @@ def _participant(name: str, p, where: Where, run: RunConfig) -> ParticipantConfi
     except plugins.PluginError as exc:
         raise where.at("type").err(str(exc)) from None
     if schema is None:
-        return ParticipantConfig(name, tname, {k: v for k, v in p.items() if k != "type"})
+        return ParticipantConfig(name, tname, {k: v for k, v in p.items() if k != "type"}, where.path)
     params = schema.extend({"type": Key(kind=str)}).check(p, where, run={"dt": run.dt})
     params.pop("type")
-    return ParticipantConfig(name, tname, params)
+    return ParticipantConfig(name, tname, params, where.path)
 
 
 def _participants(raw: dict, where: Where, run: RunConfig) -> dict[str, ParticipantConfig]:

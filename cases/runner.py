@@ -53,6 +53,7 @@ class Result:
     iterations: list[int]
     history: Path | None
     times: dict = field(default_factory=dict)
+    observers: list = field(default_factory=list)   # made by run()'s factories, in their order
 
     @property
     def iters_mean(self) -> float:
@@ -64,18 +65,20 @@ class Result:
 
 
 def run(case: cfg.CaseConfig, observers=(), progress=None) -> Result:
-    """Build and run ``case``; ``observers`` are callables ``f(run) -> observer`` (they need the
-    started participants' meshes)."""
+    """Build and run ``case``; ``observers`` are factories ``f(run) -> observer`` (an observer
+    class taking the run is one: they need the started participants' meshes). The observers
+    they made are ``Result.observers``, in the same order."""
     t0 = time.perf_counter()
     r = case_runner.build(case, progress=progress)
-    r.scheme.observers.extend(f(r) for f in observers)
+    made = [f(r) for f in observers]
+    r.scheme.observers.extend(made)
     t1 = time.perf_counter()
     r.execute()
     loop = time.perf_counter() - t1
-    s = r.scheme
-    times = {"coupler": s.t_coupler, "mapping": s.t_mapping, "acceleration": s.t_acceleration,
-             **{f"participant_{p}": t for p, t in s.t_participant.items()}}
-    return Result(time.perf_counter() - t0, loop, list(s.iterations), r.history_path, times)
+    t = r.timing
+    times = {"coupler": t.coupler, "mapping": t.mapping, "acceleration": t.acceleration,
+             **{f"participant_{p}": s for p, s in t.participants.items()}}
+    return Result(time.perf_counter() - t0, loop, list(t.iterations), r.history_path, times, made)
 
 
 def print_table(rows: list[dict], cols: list[str]) -> None:

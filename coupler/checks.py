@@ -5,7 +5,7 @@ Every number is computed here, now:
 * iqnils_linear_n / iqnils_linear_iterations: x = A x + b, n = 20, A random with spectral radius
   > 1 (plain iteration diverges); IQN-ILS without filter and without reuse; iterations = number
   of quasi-Newton updates after which ||x_k - x*|| <= 1e-10 ||x*|| (theory: <= n + 1).
-* 1-D tube (REFERENCES Sec. 3, dynamic wall rho_s = 1200, dt = 1e-4, 100 windows, relative
+* 1-D tube (docs/references.md section 3, dynamic wall rho_s = 1200, dt = 1e-4, 100 windows, relative
   measures 1e-6 on displacement and pressure, linear predictor): serial-explicit divergence;
   constant relaxation with the largest stable omega of a scan; Aitken; IQN-ILS; mean
   iterations per window; a tolerance study (iterations and pressure error against a 1e-10
@@ -39,6 +39,7 @@ import numpy as np
 
 from . import config as cfg
 from .case import build
+from .observers import Observer, Timing
 from .plugins import create
 from .schemes.base import CouplingError
 
@@ -95,6 +96,16 @@ def run_tube(**kw):
     return run, time.perf_counter() - t0
 
 
+class Accepted(Observer):
+    """``measure(scheme)`` after every accepted window, in ``values``."""
+
+    def __init__(self, measure):
+        self.measure, self.values = measure, []
+
+    def window_accepted(self, scheme, window, record):
+        self.values.append(self.measure(scheme))
+
+
 # -- individual checks ----------------------------------------------------------------------------
 def iqnils_linear(n=20, seed=1):
     rng = np.random.default_rng(seed)
@@ -119,18 +130,11 @@ def tube_tolerance_study(tols=(1e-2, 1e-3, 1e-4, 1e-6), ref_tol=1e-10):
     the pulse amplitude."""
     def series(tol):
         run = build(tube_case(acceleration={"type": "iqn-ils", "initial_relaxation": 0.02}, tol=tol))
-        fl = run.participants["fluid"]
-        out = []
-        orig = fl.accept
-
-        def accept(w):
-            orig(w)
-            out.append(fl.p_old.copy())
-
-        fl.accept = accept
+        pressure = Accepted(lambda scheme: scheme.participants["fluid"].p_old.copy())
+        run.scheme.observers.append(pressure)
         t0 = time.perf_counter()
         run.execute()
-        return np.array(out), float(np.mean(run.scheme.iterations)), time.perf_counter() - t0
+        return np.array(pressure.values), float(np.mean(run.timing.iterations)), time.perf_counter() - t0
 
     ref, _, _ = series(ref_tol)
     rows = []
@@ -145,14 +149,9 @@ def tube_explicit():
     window until it breaks down (a participant fails) or the 100 windows end."""
     run = build(tube_case(scheme="serial-explicit"))
     wall = run.participants["wall"]
-    growth = []
-    orig = wall.accept
-
-    def accept(w):
-        orig(w)
-        growth.append(float(np.abs(wall.r - wall.r0).max()))
-
-    wall.accept = accept
+    accepted = Accepted(lambda scheme: float(np.abs(wall.r - wall.r0).max()))
+    run.scheme.observers.append(accepted)
+    growth = accepted.values
     static = 0.005 * 1333.2 / (2 * 1000 * 30.0)  # quasi-static displacement under the pulse
     try:
         run.execute()
@@ -178,14 +177,14 @@ def tube_constant(omegas=(0.1, 0.08, 0.07, 0.06, 0.055, 0.05, 0.045, 0.04, 0.03,
             tried[om] = "unstable later"
             continue
         tried[om] = "stable"
-        return {"omega": om, "iters": float(np.mean(run.scheme.iterations)), "wall_s": wall, "scan": tried}
+        return {"omega": om, "iters": float(np.mean(run.timing.iterations)), "wall_s": wall, "scan": tried}
     return {"omega": None, "iters": None, "scan": tried}
 
 
 def tube_accelerated(acc: dict):
     run, wall = run_tube(acceleration=acc)
     fl = run.participants["fluid"]
-    return {"iters": float(np.mean(run.scheme.iterations)), "wall_s": wall, "fluid_solves": fl.solves}
+    return {"iters": float(np.mean(run.timing.iterations)), "wall_s": wall, "fluid_solves": fl.solves}
 
 
 def _cylinders():
@@ -269,32 +268,38 @@ def overhead_1e4(windows=10, mapping="rbf-local"):
                           {"displacement": (len(ps), 3)}, "none")
     crit = Criteria([create("convergence", "relative", data="displacement", limit=1e-8)])
     sch = SerialImplicit(parts, data, order=["fluid", "solid"], criteria=crit, accelerator=acc,
-                         predictor=create("predictors", "linear"), max_iterations=100)
-    sch.run(windows, 1e-3)
+                         predictor=create("predictors", "linear"), max_iterations=100, observers=[Timing()])
+    timing, = sch.run(windows, 1e-3)
     d = sch.data["displacement"].value
+    n_it = timing.total_iterations
     return {
         "mapping": mapping,
-        "ms_per_iteration": 1e3 * sch.t_coupler / sch.total_iterations,
-        "mapping_ms": 1e3 * sch.t_mapping / sch.total_iterations,
-        "acceleration_ms": 1e3 * sch.t_acceleration / sch.total_iterations,
+        "ms_per_iteration": 1e3 * timing.coupler / n_it,
+        "mapping_ms": 1e3 * timing.mapping / n_it,
+        "acceleration_ms": 1e3 * timing.acceleration / n_it,
         "build_s": t_build,
-        "iterations": sch.total_iterations / windows,
+        "iterations": n_it / windows,
         "fixed_point_err": float(np.abs(d - 1.0 / 5.0).max() / 0.2),
     }
 
 
-def main(argv=None) -> int:
-    out_dir = Path(__file__).resolve().parents[1] / "build" / "checks"  # the repository's build/
-    out_dir.mkdir(parents=True, exist_ok=True)
-    t_all = time.perf_counter()
-    res: dict = {}
-    rows = []
+# -- the table ----------------------------------------------------------------------------------
+class Table:
+    """The printed table: one row per measured value, its goal, ok or FAIL."""
 
-    def row(name, value, goal, ok):
-        rows.append((name, value, goal, "ok" if ok else "FAIL"))
+    def __init__(self):
+        self.rows = []
+
+    def row(self, name, value, goal, ok) -> None:
+        self.rows.append((name, value, goal, "ok" if ok else "FAIL"))
         print(f"  {name:28s} {str(value):>28s}   {goal:24s} {'ok' if ok else 'FAIL'}", flush=True)
 
-    print("coupler checks (measured now)")
+    @property
+    def all_ok(self) -> bool:
+        return all(r[3] == "ok" for r in self.rows)
+
+
+def check_iqnils_linear(res: dict, row) -> None:
     lin = iqnils_linear()
     res["iqnils_linear_n"] = lin["n"]
     res["iqnils_linear_iterations"] = lin["iterations"]
@@ -302,6 +307,9 @@ def main(argv=None) -> int:
     row("iqnils_linear_iterations", f"{lin['iterations']} (n={lin['n']}, rho={lin['spectral_radius']:.2f})",
         f"<= n+1 = {lin['n'] + 1}", lin["iterations"] is not None and lin["iterations"] <= lin["n"] + 1)
 
+
+def check_tube_accelerators(res: dict, row) -> None:
+    """Explicit coupling diverges; Aitken, IQN-ILS and IQN-IMVJ on the tube."""
     ex = tube_explicit()
     res["explicit_diverged"] = ex["diverged"]
     res["explicit_detail"] = ex
@@ -319,11 +327,14 @@ def main(argv=None) -> int:
     res["tube1d_iters_iqnimvj"] = imvj["iters"]
     row("tube1d_iters_iqnimvj", f"{imvj['iters']:.2f}", "(information)", True)
 
+
+def check_tube_conditions(res: dict, row) -> None:
+    """Aitken and IQN-ILS on the quasi-static wall and at other window sizes (information)."""
     qs = {}
     for name, acc in (("aitken", {"type": "aitken", "initial_relaxation": 0.001}),
                       ("iqnils", {"type": "iqn-ils", "initial_relaxation": 0.001})):
         run, _ = run_tube(acceleration=acc, rho_s=0.0, max_iterations=500)
-        qs[name] = float(np.mean(run.scheme.iterations))
+        qs[name] = float(np.mean(run.timing.iterations))
     res["tube1d_quasistatic_wall"] = qs
     row("quasi-static wall aitken/iqn", f"{qs['aitken']:.2f} / {qs['iqnils']:.2f}", "(information)", True)
 
@@ -333,11 +344,14 @@ def main(argv=None) -> int:
         for name, acc in (("aitken", {"type": "aitken", "initial_relaxation": 0.02}),
                           ("iqnils", {"type": "iqn-ils", "initial_relaxation": 0.02})):
             run, _ = run_tube(acceleration=acc, dt=dt, max_iterations=500)
-            entry[name] = float(np.mean(run.scheme.iterations))
+            entry[name] = float(np.mean(run.timing.iterations))
         sweep.append(entry)
         row(f"dt {dt:.0e}: aitken / iqn", f"{entry['aitken']:.2f} / {entry['iqnils']:.2f}", "(information)", True)
     res["tube1d_dt_sweep"] = sweep
 
+
+def check_tube_cost(res: dict, row) -> None:
+    """Cost against error (tolerance study) and the largest stable constant relaxation."""
     study = tube_tolerance_study()
     res["tube1d_tolerance_study"] = study
     for r in study:
@@ -350,6 +364,8 @@ def main(argv=None) -> int:
     row("tube1d_iters_constant", f"{const['iters']:.1f} (omega={const['omega']})" if const["iters"] else "none stable",
         "largest stable omega", const["iters"] is not None)
 
+
+def check_mappings(res: dict, row) -> None:
     lerr = rbf_linear()
     res["rbf_linear_err"] = max(lerr.values())
     res["rbf_linear_err_by_type"] = lerr
@@ -369,6 +385,8 @@ def main(argv=None) -> int:
     res["conservative_force_err_by_type"] = cons
     row("conservative_force_err", f"{res['conservative_force_err']:.2e}", "<= 1e-12", res["conservative_force_err"] <= 1e-12)
 
+
+def check_overhead(res: dict, row) -> None:
     ov = overhead_1e4()
     res["overhead_ms_1e4"] = ov["ms_per_iteration"]
     res["overhead_detail_1e4"] = ov
@@ -378,8 +396,22 @@ def main(argv=None) -> int:
     res["overhead_detail_1e4_wendland"] = ovw
     row("overhead_ms_1e4 (wendland)", f"{ovw['ms_per_iteration']:.2f} ms", "(information)", True)
 
+
+CHECKS = (check_iqnils_linear, check_tube_accelerators, check_tube_conditions, check_tube_cost,
+          check_mappings, check_overhead)
+
+
+def main(argv=None) -> int:
+    out_dir = Path(__file__).resolve().parents[1] / "build" / "checks"  # the repository's build/
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t_all = time.perf_counter()
+    res: dict = {}
+    table = Table()
+    print("coupler checks (measured now)")
+    for check in CHECKS:
+        check(res, table.row)
     res["wall_time_s"] = time.perf_counter() - t_all
-    res["all_ok"] = all(r[3] == "ok" for r in rows)
+    res["all_ok"] = table.all_ok
     (out_dir / "coupler.json").write_text(json.dumps(res, indent=2, default=float))
     print(f"wrote {out_dir / 'coupler.json'} ({res['wall_time_s']:.1f} s)")
     return 0 if res["all_ok"] else 1

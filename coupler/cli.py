@@ -66,13 +66,13 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("interrupted: participants aborted, history kept up to the last accepted window", file=sys.stderr)
         return 130
-    s = run.scheme
+    t = run.timing
     wall = time.perf_counter() - t0
-    it = np.array(s.iterations)
+    it = np.array(t.iterations)
     print(f"done: {len(it)} windows, {it.sum()} iterations (mean {it.mean():.2f}), wall {wall:.2f} s, "
-          f"coupler {s.t_coupler:.3f} s, " + ", ".join(f"{p} {t:.2f} s" for p, t in s.t_participant.items()))
-    if s.warnings:
-        print(f"{len(s.warnings)} warning(s) recorded (windows accepted unconverged)")
+          f"coupler {t.coupler:.3f} s, " + ", ".join(f"{p} {s:.2f} s" for p, s in t.participants.items()))
+    if t.warnings:
+        print(f"{len(t.warnings)} warning(s) recorded (windows accepted unconverged)")
     if run.history_path:
         print(f"history: {run.history_path}")
     return 0

@@ -1,5 +1,6 @@
-"""Per-window coupling history in HDF5 (h5py), flushed after every window so that a crashed or
-killed run keeps everything up to its last accepted window.
+"""Per-window coupling history in HDF5 (h5py): an observer of the window loop
+(coupler/observers.py), flushed after every accepted window so that a crashed or killed run
+keeps everything up to its last accepted window, and the reason it stopped.
 
 Layout (all datasets grow along axis 0)::
 
@@ -9,7 +10,7 @@ Layout (all datasets grow along axis 0)::
     /windows/participant_time/<name>  wall time spent in each participant (s)
     /iterations/window, iteration, relaxation, residual/<data>, measure/<key>
     /warnings                          strings "window <n>: <text>"
-    attrs: case, scheme, accelerator, data, participants
+    attrs: as given (the case runner: case, scheme, accelerator, dt, windows)
 """
 
 from __future__ import annotations
@@ -19,10 +20,18 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .observers import IterationRecord, Observer, WindowRecord
+
 _STR = h5py.string_dtype()
 
 
-class History:
+def _nan(value):
+    return np.nan if value is None else value
+
+
+class History(Observer):
+    """The history file as an observer of the window loop (layout above)."""
+
     def __init__(self, path: str | Path, data: list[str], participants: list[str], attrs: dict | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -46,7 +55,8 @@ class History:
             self._ds(it.require_group("residual"), d, "f8")
         it.create_group("measure")
         self._ds(self.f, "warnings", _STR)
-        self._pending: list = []
+        self._pending: list = []   # (window index, IterationRecord) of the current window
+        self._window = 1
         self.closed = False
 
     @staticmethod
@@ -59,11 +69,40 @@ class History:
         ds.resize((n + 1,))
         ds[n] = value
 
-    def iteration(self, window: int, iteration: int, residuals: dict, measures: dict, relaxation) -> None:
+    # -- events (coupler/observers.py) ----------------------------------------------------------
+    def window_started(self, scheme, window) -> None:
+        self._window = window.index
+
+    def iteration_done(self, scheme, window, record: IterationRecord) -> None:
         """Buffered in memory; written with the window's record (one resize per dataset)."""
         if not self.closed:
-            self._pending.append((window, iteration, dict(residuals), dict(measures), relaxation))
+            self._pending.append((window.index, record))
 
+    def window_accepted(self, scheme, window, record: WindowRecord) -> None:
+        if self.closed:
+            return
+        self._write_iterations()
+        w, t = self.f["windows"], record.timings
+        for k, v in (("index", window.index), ("time", window.t_end), ("iterations", record.iterations),
+                     ("converged", int(record.converged)), ("relaxation", _nan(record.relaxation)),
+                     ("wall_time", t.wall), ("coupler_time", t.coupler), ("mapping_time", t.mapping),
+                     ("acceleration_time", t.acceleration)):
+            self._append(w[k], v)
+        for d in self.data:
+            self._append(w["residual"][d], record.residuals.get(d, np.nan))
+        for p in self.participants:
+            self._append(w["participant_time"][p], t.participants.get(p, 0.0))
+        if record.warning:
+            self.warning(window.index, record.warning, flush=False)
+        self.f.flush()
+
+    def run_finished(self, scheme, error) -> None:
+        """Close the file; a failed run first records why, under the window it stopped in."""
+        if error is not None:
+            self.warning(self._window, f"aborted: {type(error).__name__}: {error}")
+        self.close()
+
+    # -- writing -------------------------------------------------------------------------------
     def _write_iterations(self) -> None:
         rows, self._pending = self._pending, []
         if not rows:
@@ -76,38 +115,19 @@ class History:
             ds.resize((n1,))
             ds[n0:n1] = vals
 
-        put(it["window"], [r[0] for r in rows])
-        put(it["iteration"], [r[1] for r in rows])
-        put(it["relaxation"], [np.nan if r[4] is None else r[4] for r in rows])
+        put(it["window"], [n for n, _ in rows])
+        put(it["iteration"], [r.k for _, r in rows])
+        put(it["relaxation"], [_nan(r.relaxation) for _, r in rows])
         for d in self.data:
-            put(it["residual"][d], [r[2].get(d, np.nan) for r in rows])
+            put(it["residual"][d], [r.residuals.get(d, np.nan) for _, r in rows])
         mg = it["measure"]
-        keys = sorted({k for r in rows for k in r[3]} | set(mg.keys()))
+        keys = sorted({k for _, r in rows for k in r.measures} | set(mg.keys()))
         for k in keys:
             if k not in mg:
                 ds = self._ds(mg, k, "f8")
                 ds.resize((n0,))
                 ds[:] = np.nan
-            put(mg[k], [r[3].get(k, np.nan) for r in rows])
-
-    def window(self, *, index, time, iterations, converged, residuals, relaxation, participant_times,
-               coupler_time, mapping_time, acceleration_time, wall_time, warning=None) -> None:
-        if self.closed:
-            return
-        self._write_iterations()
-        w = self.f["windows"]
-        for k, v in (("index", index), ("time", time), ("iterations", iterations), ("converged", int(converged)),
-                     ("relaxation", np.nan if relaxation is None else relaxation), ("wall_time", wall_time),
-                     ("coupler_time", coupler_time), ("mapping_time", mapping_time),
-                     ("acceleration_time", acceleration_time)):
-            self._append(w[k], v)
-        for d in self.data:
-            self._append(w["residual"][d], residuals.get(d, np.nan))
-        for p in self.participants:
-            self._append(w["participant_time"][p], participant_times.get(p, 0.0))
-        if warning:
-            self.warning(index, warning, flush=False)
-        self.f.flush()
+            put(mg[k], [r.measures.get(k, np.nan) for _, r in rows])
 
     def warning(self, window: int, text: str, flush: bool = True) -> None:
         if self.closed:

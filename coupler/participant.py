@@ -10,16 +10,17 @@ data, ...) does five things:
    a participant in another process (OpenFOAM) only *sends* in ``solve_begin`` and *waits*
    in ``solve_end``, so the solvers really compute at the same time. An in-process
    participant may simply compute in ``solve_begin``.
-3. ``save_state()`` / ``restore_state()``: checkpoint at the start of a window, and roll back
-   to it before the window is iterated again (implicit schemes only).
+3. ``save_state()`` / ``restore_state()``: checkpoint at the start of every window (every
+   scheme, so that an abort can still write the last accepted window), and roll back to it
+   before the window is iterated again (implicit schemes only).
 4. ``accept(window)``: the window is converged (or accepted); advance, write outputs if
    ``window.write`` says so.
 5. ``finish()``: stop cleanly; ``abort(reason)``: stop after an error, keeping what was
    written so far.
 
-It also says what it needs (:class:`Needs`): a rigid wall needs no solid and no mesh motion, a
-linear solid factorises once, an explicit scheme needs no checkpoints. The coupler asks for
-checkpoints only from participants of implicit schemes.
+It also says what it can do (:class:`Needs`): whether it can checkpoint (implicit schemes
+require it; the others call ``save_state`` only on participants that can) and whether it
+computes in another process (parallel schemes start those first).
 
 Data are plain numpy arrays, shaped ``(n_points, n_components)`` on the named mesh that the
 participant declares for each data name in :attr:`Participant.reads` and
@@ -30,7 +31,7 @@ divides by its mesh depth), displacements in m.
 from __future__ import annotations
 
 import abc
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -66,14 +67,14 @@ class InterfaceMesh:
 @dataclass(frozen=True)
 class Window:
     """One time window: index n (1-based), its start time and size, the current iteration
-    (1-based) and whether accepting it should write outputs."""
+    (1-based) and whether accepting it should write outputs (every ``write_interval`` windows
+    and the last)."""
 
     index: int
     t_start: float
     dt: float
     iteration: int = 1
     write: bool = False
-    last: bool = False
 
     @property
     def t_end(self) -> float:
@@ -82,12 +83,9 @@ class Window:
 
 @dataclass(frozen=True)
 class Needs:
-    """What a participant needs from the run. The coupler and the case runner use it to start
-    nothing a scene does not need."""
+    """What the schemes need to know of a participant."""
 
-    checkpoint: bool = True          # can it roll back (needed only by implicit schemes)?
-    mesh_motion: bool = True         # does its mesh move (fluid side)?
-    constant_operator: bool = False  # linear: operator factorised once, reused every iteration
+    checkpoint: bool = True          # can it roll back (needed by implicit schemes)?
     separate_process: bool = False   # computes in another process (overlaps in Jacobi schemes)
 
 
@@ -168,16 +166,3 @@ class Participant(abc.ABC):
         """Stop after an error; keep everything written so far."""
         self.finish()
 
-
-@dataclass
-class DataSpec:
-    """One coupled data field as the coupler sees it: who writes it, who reads it, on which
-    meshes, and how it is mapped (``consistent`` for displacements, ``conservative`` for
-    forces)."""
-
-    name: str
-    writer: str
-    reader: str
-    constraint: str = "consistent"
-    components: int = 3
-    extra: dict = field(default_factory=dict)

@@ -6,6 +6,7 @@ import pytest
 from coupler.acceleration.wrapper import AcceleratedData
 from coupler.convergence.criteria import Criteria
 from coupler.history import History, read
+from coupler.observers import IterationRecord, Observer, Timing, WindowRecord
 from coupler.participant import InterfaceMesh, Participant
 from coupler.plugins import create, plugin_class
 from coupler.schemes.base import CoupledData, CouplingError
@@ -46,6 +47,7 @@ class Linear(Participant):
 
 def make(scheme, acc=None, max_iterations=50, policy="error", history=None, limit=1e-10, solid_gain=-2.0,
          lead=None):
+    """The linear pair under ``scheme``; its observers: a Timing, then the history if given."""
     LOG.clear()
     # fixed point: d = -2 f + 1, f = 3 d + 1  ->  d = -2 (3 d + 1) + 1 -> d = -1/7 (GS gain -6)
     parts = {"fluid": Linear("fluid", "d", "f", 3.0, 1.0), "solid": Linear("solid", "f", "d", solid_gain, 1.0)}
@@ -60,17 +62,25 @@ def make(scheme, acc=None, max_iterations=50, policy="error", history=None, limi
                                   "value" if cls.parallel else "none")
     crit = Criteria([create("convergence", "absolute", data=n, limit=limit) for n in names])
     LOG.clear()
+    options = {"lead": lead} if lead is not None else {}
     return cls(parts, data, order=["fluid", "solid"], criteria=crit, accelerator=wrapper,
                predictor=create("predictors", "constant"), max_iterations=max_iterations,
-               on_max_iterations=policy, history=history, lead=lead)
+               on_max_iterations=policy, observers=[Timing()] + ([history] if history else []), **options)
+
+
+def iterations(s) -> list[int]:
+    return s.observers[0].iterations
 
 
 def test_serial_explicit_order():
     s = make("serial-explicit")
     s.run(2, 0.1)
+    # every scheme checkpoints at the window start (an abort can write the last accepted window)
     assert LOG == [
+        ("fluid", "save"), ("solid", "save"),
         ("fluid", "begin", 1, 1), ("fluid", "end"), ("solid", "begin", 1, 1), ("solid", "end"),
         ("fluid", "accept", 1), ("solid", "accept", 1),
+        ("fluid", "save"), ("solid", "save"),
         ("fluid", "begin", 2, 1), ("fluid", "end"), ("solid", "begin", 2, 1), ("solid", "end"),
         ("fluid", "accept", 2), ("solid", "accept", 2),
     ]
@@ -95,7 +105,7 @@ def test_implicit_checkpoint_protocol_and_convergence():
     kinds = [e[1] for e in LOG if e[0] == "fluid"]
     # save at window start, restore before every repeat, accept at the end
     assert kinds[0] == "save" and kinds[-1] == "accept"
-    n_it = s.iterations[0]
+    n_it = iterations(s)[0]
     assert kinds.count("begin") == n_it and kinds.count("restore") == n_it - 1
     assert n_it == 3  # linear scalar-per-point problem: relaxation step, secant step, check
     np.testing.assert_allclose(s.data["d"].value, -1 / 7, atol=1e-12)
@@ -118,7 +128,7 @@ def test_accept_policy_records_warning(tmp_path):
     hist = read(tmp_path / "h.h5")
     np.testing.assert_array_equal(hist["windows"]["iterations"], [3, 3])
     np.testing.assert_array_equal(hist["windows"]["converged"], [0, 0])
-    assert len(hist["warnings"]) == 2 and len(s.warnings) == 2
+    assert len(hist["warnings"]) == 2 and len(s.observers[0].warnings) == 2
     # the factor applied after each iteration; none after the last iteration of a window
     np.testing.assert_allclose(hist["iterations"]["relaxation"], [0.1, 0.1, np.nan] * 2)
     np.testing.assert_allclose(hist["windows"]["relaxation"], [0.1, 0.1])
@@ -131,7 +141,7 @@ def test_aitken_converges_on_linear_pair():
     np.testing.assert_allclose(s.data["d"].value, -1 / 7, atol=1e-10)
     # window 1: x0 = 0, r0 = -1, x1 = -0.1 (omega 0.1); r1 = -0.3, omega1 = -0.1 (-1)(0.7)/0.49 = 1/7
     # -> x2 = -1/7 exact, checked in iteration 3; windows 2, 3 start at the fixed point
-    assert s.iterations == [3, 1, 1]
+    assert iterations(s) == [3, 1, 1]
 
 
 def test_parallel_explicit_reads_previous_window():
@@ -141,8 +151,8 @@ def test_parallel_explicit_reads_previous_window():
     # window 2: fluid reads d = 1 -> f = 4, solid reads f = 1 -> d = -1
     np.testing.assert_allclose(s.data["f"].value, 4.0)
     np.testing.assert_allclose(s.data["d"].value, -1.0)
-    assert [e[1] for e in LOG[:4]] == ["begin", "begin", "end", "end"]
-    assert not any(e[1] in ("save", "restore") for e in LOG)
+    assert [e[1] for e in LOG[2:6]] == ["begin", "begin", "end", "end"]
+    assert [e[1] for e in LOG].count("save") == 4 and not any(e[1] == "restore" for e in LOG)
 
 
 def test_three_participant_serial_sweep_iterates_back_edges_only():
@@ -204,8 +214,8 @@ def test_parallel_lead_carries_an_insensitive_solid_to_the_fluid_in_one_sweep():
         runs[bool(lead)] = s
         np.testing.assert_allclose(s.data["d"].value, 1.0)
         np.testing.assert_allclose(s.data["f"].value, 4.0)
-    assert runs[False].iterations == [3]
-    assert runs[True].iterations == [2]
+    assert iterations(runs[False]) == [3]
+    assert iterations(runs[True]) == [2]
     begins = [e[0] for e in LOG if e[1] == "begin" and e[3] == 1]
     assert begins == ["solid", "fluid"]          # the lead solves first, alone, in iteration 1
     assert [e[0] for e in LOG if e[1] == "begin" and e[3] == 2] == ["fluid", "solid"]
@@ -219,3 +229,58 @@ def test_lead_on_a_coupled_pair_reaches_the_same_fixed_point():
         s.run(3, 0.1)
         np.testing.assert_allclose(s.data["d"].value, -1.0 / 7.0, atol=1e-9)
         np.testing.assert_allclose(s.data["f"].value, 4.0 / 7.0, atol=1e-9)
+
+
+class Events(Observer):
+    """Every event, in order, with what it carries."""
+
+    def __init__(self):
+        self.log = []
+
+    def run_started(self, scheme):
+        self.log.append(("run_started",))
+
+    def window_started(self, scheme, window):
+        self.log.append(("window_started", window.index, window.iteration))
+
+    def iteration_done(self, scheme, window, record):
+        assert isinstance(record, IterationRecord) and record.k == window.iteration
+        self.log.append(("iteration_done", window.index, record.k))
+
+    def window_accepted(self, scheme, window, record):
+        assert isinstance(record, WindowRecord) and record.iterations == window.iteration
+        assert set(record.timings.participants) == {"fluid", "solid"} and record.timings.wall > 0
+        self.log.append(("window_accepted", window.index, record.iterations, record.converged))
+
+    def run_finished(self, scheme, error):
+        self.log.append(("run_finished", error))
+
+
+def test_observer_events_in_order_and_returned_by_run():
+    s = make("serial-implicit", acc=("aitken", {"initial_relaxation": 0.1}))
+    ev = Events()
+    s.observers.append(ev)
+    assert s.run(2, 0.1) == s.observers
+    assert ev.log == [("run_started",),
+                      ("window_started", 1, 1), ("iteration_done", 1, 1), ("iteration_done", 1, 2),
+                      ("iteration_done", 1, 3), ("window_accepted", 1, 3, True),
+                      ("window_started", 2, 1), ("iteration_done", 2, 1), ("window_accepted", 2, 1, True),
+                      ("run_finished", None)]
+
+
+def test_failed_run_tells_observers_why():
+    s = make("serial-implicit", max_iterations=5)
+    ev = Events()
+    s.observers.append(ev)
+    with pytest.raises(CouplingError):
+        s.run(2, 0.1)
+    assert ev.log[-1][0] == "run_finished" and isinstance(ev.log[-1][1], CouplingError)
+    assert not any(e[0] == "window_accepted" for e in ev.log)
+
+
+def test_predictor_history_length_sets_the_kept_past():
+    for predictor, kept in (("constant", 1), ("linear", 2), ("quadratic", 3)):
+        s = make("serial-implicit", acc=("aitken", {"initial_relaxation": 0.1}))
+        s.predictor = create("predictors", predictor)
+        s.run(4, 0.1)
+        assert len(s.data["d"].past) == kept and s.data["f"].past == []   # f is not iterated

@@ -84,7 +84,7 @@ def test_pressure_wave_arrives_at_mid_length_near_L_over_2c0(iqn_run):
 
 def test_iqnils_converges_few_iterations(iqn_run):
     run, _ = iqn_run
-    it = np.array(run.scheme.iterations)
+    it = np.array(run.timing.iterations)
     assert len(it) == 60 and it.max() < 100
     assert it.mean() < 8
 
@@ -92,7 +92,7 @@ def test_iqnils_converges_few_iterations(iqn_run):
 def test_aitken_converges_and_needs_more():
     run = build(tube_case(acceleration={"type": "aitken", "initial_relaxation": 0.02}, windows=8))
     run.execute()
-    assert max(run.scheme.iterations) < 100 and np.mean(run.scheme.iterations) > 10
+    assert max(run.timing.iterations) < 100 and np.mean(run.timing.iterations) > 10
 
 
 def test_parallel_implicit_iqn_converges_to_same_solution():

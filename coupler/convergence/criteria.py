@@ -18,10 +18,6 @@ class Criteria:
         self.min_iterations = int(min_iterations)
         self.values: dict[str, float] = {}
 
-    @property
-    def data_names(self) -> list[str]:
-        return sorted({m.data for m in self.measures})
-
     def new_window(self) -> None:
         for m in self.measures:
             m.new_window()

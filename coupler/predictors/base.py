@@ -1,4 +1,4 @@
-"""Predictor interface: ``order`` past values needed, ``predict(past)`` -> first iterate."""
+"""Predictor interface: ``history_length`` past values used, ``predict(past)`` -> first iterate."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import numpy as np
 
 class Predictor:
     DEFAULTS: dict = {}
-    needs = 1  # past windows used at full order
+    history_length = 1  # past windows it extrapolates from (the scheme keeps as many)
 
     def __init__(self, **params):
         self.params = {**self.DEFAULTS, **params}
@@ -15,7 +15,7 @@ class Predictor:
     def predict(self, past: list[np.ndarray]) -> np.ndarray:
         if not past:
             raise ValueError("predictor needs at least one past value")
-        return self._predict(past[: self.needs])
+        return self._predict(past[: self.history_length])
 
     def _predict(self, past):  # override
         raise NotImplementedError

@@ -4,7 +4,7 @@ from .base import Predictor
 
 
 class Constant(Predictor):
-    needs = 1
+    history_length = 1
 
     def _predict(self, past):
         return past[0].copy()

@@ -6,7 +6,7 @@ from .base import Predictor
 
 
 class Linear(Predictor):
-    needs = 2
+    history_length = 2
 
     def _predict(self, past):
         if len(past) < 2:

@@ -5,7 +5,7 @@ from .base import Predictor
 
 
 class Quadratic(Predictor):
-    needs = 3
+    history_length = 3
 
     def _predict(self, past):
         if len(past) == 1:

@@ -10,7 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..participant import InterfaceMesh, Needs, Participant
+from ..participant import InterfaceMesh, Participant
 
 
 class ReplayParticipant(Participant):
@@ -24,7 +24,6 @@ class ReplayParticipant(Participant):
         self.file, self.data, self.mesh_name = Path(file), data, mesh_name
         self.writes = {data: mesh_name}
         self.reads = {reads: mesh_name} if reads else {}
-        self.needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=True)
 
     def start(self) -> dict[str, InterfaceMesh]:
         if not self.file.exists():

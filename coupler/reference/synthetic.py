@@ -13,14 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..participant import InterfaceMesh, Needs, Participant
+from ..participant import InterfaceMesh, Participant
 
 
 class SyntheticFluid(Participant):
     reads = {"displacement": "faces"}
     writes = {"force": "faces"}
     components = {"force": 3}
-    needs = Needs(checkpoint=True, mesh_motion=False)
 
     def __init__(self, points, areas, f0=1.0, added_mass=5.0, name="fluid"):
         super().__init__()
@@ -40,7 +39,6 @@ class SyntheticSolid(Participant):
     reads = {"force": "nodes"}
     writes = {"displacement": "nodes"}
     components = {"displacement": 3}
-    needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=True)
 
     def __init__(self, points, areas, compliance=1.0, name="solid"):
         super().__init__()

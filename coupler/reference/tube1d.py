@@ -15,7 +15,7 @@ zero-gradient velocity and area. The nonlinear system in (u, p) is solved per ti
 Newton with a banded Jacobian from coloured finite differences (3 cell colours x 2 unknowns).
 
 Wall (:class:`TubeWall`): independent rings (no axial coupling), the nonlinear Hookean tube law
-of REFERENCES Sec. 3,  a = a0 (2 / (2 - p / (rho_f c0^2)))^2  <=>  p = 2 rho_f c0^2 (1 - r0/r),
+of docs/references.md section 3,  a = a0 (2 / (2 - p / (rho_f c0^2)))^2  <=>  p = 2 rho_f c0^2 (1 - r0/r),
 with the Moens-Korteweg speed c0 = sqrt(E h / (2 rho_f r0)), optionally with wall inertia
 (the "dynamic variant"):  rho_s h r'' + 2 rho_f c0^2 (1 - r0 / r) = p,  backward Euler.
 
@@ -36,7 +36,7 @@ import math
 import numpy as np
 from scipy.linalg import solve_banded
 
-from ..participant import InterfaceMesh, Needs, Participant, ParticipantError, Window
+from ..participant import InterfaceMesh, Participant, ParticipantError, Window
 
 TUBE_DEFAULTS = {
     "length": 0.05,        # m
@@ -78,7 +78,6 @@ class TubeFluid(Participant):
     components = {"pressure": 1}
     reads = {"displacement": "tube"}
     writes = {"pressure": "tube"}
-    needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=False)
 
     def __init__(self, name: str = "fluid", **params):
         super().__init__()
@@ -241,7 +240,6 @@ class TubeWall(Participant):
         self.r0, self.rho = float(P["radius"]), float(P["rho_f"])
         self.c0 = wave_speed(P["young"], P["thickness"], self.rho, self.r0)
         self.mass = float(P["rho_s"]) * float(P["thickness"])  # kg/m^2
-        self.needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=self.mass == 0.0)
 
     def start(self):
         n = self.n

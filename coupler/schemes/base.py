@@ -13,7 +13,13 @@ One window (implicit schemes):
     at max_iterations: raise CouplingError (policy "error") or accept with a recorded warning
 
 Explicit schemes do one sweep per window and accept (seed 001's loose coupling: fluid, then
-solid (then mesh) once per step). The data that are iterated ("accelerated data") are those a
+solid (then mesh) once per step). Every scheme checkpoints every participant that can
+(``needs.checkpoint``) at the start of every window, so that a run that fails can still write
+its last accepted window; only implicit schemes restore.
+
+The loop tells its observers (coupler/observers.py) what happens: window started, iteration
+done, window accepted, run finished. Histories, progress lines, timings, watch points and
+recorders are such observers; the loop itself only measures where the time goes (clock.py). The data that are iterated ("accelerated data") are those a
 participant reads before they are written in the same sweep: for a serial scheme the data
 written by a later participant and read by an earlier one (e.g. the wall displacement read by
 the fluid), for a parallel scheme every exchanged data field.
@@ -25,11 +31,13 @@ of non-iterated data are the change between two successive sweeps.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..observers import IterationRecord, WindowRecord, notify
 from ..participant import Participant, ParticipantError, Window
+from .clock import Clock
 
 
 class CouplingError(RuntimeError):
@@ -46,7 +54,7 @@ class CoupledData:
     mapping: object            # has .map(values) -> values on the reader mesh
     shape: tuple               # (n_writer_points, components)
     value: np.ndarray = None   # current value on the writer mesh
-    past: list = field(default_factory=list)  # converged values of past windows, newest first
+    past: list = field(default_factory=list)  # accepted values of past windows, newest first (iterated data)
 
     def __post_init__(self):
         if self.value is None:
@@ -63,7 +71,7 @@ def iterated_names(parallel: bool, order: list[str], data) -> list[str]:
 
 
 class Scheme:
-    DEFAULTS: dict = {}
+    DEFAULTS: dict = {}   # the scheme's own options in the [coupling] table (parallel-implicit: lead)
     implicit = False
     parallel = False
 
@@ -78,41 +86,28 @@ class Scheme:
         predictor=None,
         max_iterations: int = 1,
         on_max_iterations: str = "error",
-        history=None,
-        progress=None,             # callable(str) or None
         write_interval: int = 0,
-        lead: list[str] | None = None,   # parallel-implicit only (see parallel_implicit.py)
+        observers: list | None = None,
     ):
         self.participants = participants
         self.order = list(order or participants)
         self.data = {d.name: d for d in data}
         self.criteria = criteria
-        self.accelerator = accelerator
+        self.accelerator = accelerator if self.implicit else None
         self.predictor = predictor
         self.max_iterations = int(max_iterations) if self.implicit else 1
         if on_max_iterations not in ("error", "accept"):
             raise ValueError(f"on_max_iterations must be 'error' or 'accept', got {on_max_iterations!r}")
         self.on_max_iterations = on_max_iterations
-        self.history = history
-        self.progress = progress
         self.write_interval = int(write_interval)
-        self.lead = list(lead or [])
+        self.observers: list = list(observers or [])   # coupler/observers.py
         self.iterated = self.iterated_data()
-        self.warnings: list[str] = []
-        # observers: objects with window(scheme, window) called after every accepted window
-        # (watch points, data recorders; coupler/observers.py)
-        self.observers: list = []
-        self.iterations: list[int] = []
-        self.t_participant = {p: 0.0 for p in self.order}
-        self.t_coupler = 0.0
-        self.t_mapping = 0.0
-        self.t_acceleration = 0.0
-        self.total_iterations = 0
+        self.clock = Clock(self.order)
         if self.implicit:
             for name in self.order:
                 if not self.participants[name].needs.checkpoint:
                     raise CouplingError(f"participant {name!r} cannot checkpoint; implicit schemes need it")
-        if self.implicit and self.accelerator is not None:
+        if self.accelerator is not None:
             missing = set(self.accelerator.names) - set(self.data)
             if missing:
                 raise CouplingError(f"accelerated data {sorted(missing)} are not exchanged")
@@ -125,17 +120,10 @@ class Scheme:
     def sweep(self, window: Window) -> None:
         raise NotImplementedError
 
-    def lead_sweep(self, window: Window) -> None:
-        """Before the first sweep of a window: nothing (override: parallel-implicit lead)."""
-
     # -- helpers used by sweeps ----------------------------------------------------------------
     def inputs_for(self, pname: str) -> dict[str, np.ndarray]:
-        t0 = time.perf_counter()
-        out = {d.name: d.mapping.map(d.value) for d in self.data.values() if d.reader == pname}
-        dt = time.perf_counter() - t0
-        self.t_mapping += dt
-        self.t_coupler += dt
-        return out
+        with self.clock.coupler_work("mapping"):
+            return {d.name: d.mapping.map(d.value) for d in self.data.values() if d.reader == pname}
 
     def store_outputs(self, pname: str, outputs: dict[str, np.ndarray]) -> None:
         for d in self.data.values():
@@ -154,149 +142,159 @@ class Scheme:
             return getattr(part, method)(*args)
         finally:
             dt = time.perf_counter() - t0
-            self.t_participant[pname] += dt
+            self.clock.book(pname, dt)
             timings = getattr(part, "timings", None)
             if isinstance(timings, dict):  # the participant's own per-hook totals (seconds)
                 key = f"coupler.{method}"  # wall time of the hook as the coupler saw it
                 timings[key] = timings.get(key, 0.0) + dt
 
+    def notify(self, event: str, *args) -> None:
+        notify(self.observers, event, self, *args)
+
     # -- the fixed loop ------------------------------------------------------------------------
-    def run(self, n_windows: int, dt: float, t0: float = 0.0) -> None:
+    def run(self, n_windows: int, dt: float, t0: float = 0.0) -> list:
+        """Run ``n_windows`` windows of size ``dt`` from ``t0``; returns the observers."""
         try:
+            self.notify("run_started")
             for n in range(1, n_windows + 1):
                 self.run_window(n, t0 + (n - 1) * dt, dt, last=(n == n_windows))
         except BaseException as exc:
-            reason = f"{type(exc).__name__}: {exc}"
-            for p in self.order:
-                try:
-                    self.participants[p].abort(reason)
-                except Exception:
-                    pass
-            for obs in self.observers:
-                try:
-                    getattr(obs, "close", lambda: None)()
-                except Exception:
-                    pass
-            if self.history is not None:
-                self.history.warning(len(self.iterations) + 1, f"aborted: {reason}")
-                self.history.close()
+            self.abort(exc)
             if isinstance(exc, ParticipantError):
                 raise CouplingError(str(exc)) from exc
             raise
         for p in self.order:
             self.participants[p].finish()
+        self.notify("run_finished", None)
+        return self.observers
+
+    def abort(self, error: BaseException) -> None:
+        """After an error: abort every participant, then tell every observer. Errors on the way
+        are ignored; the first one is the one to report."""
+        reason = f"{type(error).__name__}: {error}"
+        for p in self.order:
+            try:
+                self.participants[p].abort(reason)
+            except Exception:
+                pass
         for obs in self.observers:
-            getattr(obs, "close", lambda: None)()
-        if self.history is not None:
-            self.history.close()
+            try:
+                notify([obs], "run_finished", self, error)
+            except Exception:
+                pass
 
     def run_window(self, n: int, t_start: float, dt: float, last: bool = False) -> int:
-        wall0 = time.perf_counter()
-        tp0 = dict(self.t_participant)
-        tc0, tm0, ta0 = self.t_coupler, self.t_mapping, self.t_acceleration
-        write = last or (self.write_interval > 0 and n % self.write_interval == 0)
-        if self.implicit:
-            for p in self.order:
+        """One time window: save, predict, iterate, accept. Returns the iterations used."""
+        self.clock.start()
+        window = Window(n, t_start, dt, write=self.writes_output(n, last))
+        self.notify("window_started", window)
+        self.save()
+        self.predict(window)
+        k, converged, residuals = self.iterate(window)
+        warning = None if converged else self.not_converged(window, residuals)
+        window = replace(window, iteration=k)
+        self.accept(window)
+        record = WindowRecord(k, converged, residuals, self.relaxation(), self.clock.timings(), warning)
+        self.notify("window_accepted", window, record)
+        return k
+
+    def writes_output(self, n: int, last: bool) -> bool:
+        """Window.write: every ``write_interval`` windows and the last one."""
+        return last or (self.write_interval > 0 and n % self.write_interval == 0)
+
+    # -- the steps of one window ---------------------------------------------------------------
+    def save(self) -> None:
+        """Checkpoint every participant that can, at the start of the window."""
+        for p in self.order:
+            if self.participants[p].needs.checkpoint:
                 self._call(p, "save_state")
-        # predictor: first iterate of the iterated data
-        if self.predictor is not None:
-            for name in self.iterated:
-                d = self.data[name]
-                if d.past:
-                    d.value = self.predictor.predict(d.past)
-        prev_out = {name: d.value.copy() for name, d in self.data.items()}
+
+    def restore(self) -> None:
+        """Roll every participant back to the window start (implicit schemes, before a repeat)."""
+        for p in self.order:
+            self._call(p, "restore_state")
+
+    def predict(self, window: Window) -> None:
+        """The first iterate of the iterated data: the predictor's extrapolation of the values
+        accepted in past windows."""
+        if self.predictor is None:
+            return
+        for name in self.iterated:
+            d = self.data[name]
+            if d.past:
+                d.value = self.predictor.predict(d.past)
+
+    def iterate(self, window: Window) -> tuple[int, bool, dict[str, float]]:
+        """Sweep, residuals, convergence test, acceleration, until converged or at
+        max_iterations (explicit schemes: one sweep). Returns the iterations used, whether the
+        window converged and the last residual norms."""
         if self.criteria is not None:
             self.criteria.new_window()
-        acc = self.accelerator if self.implicit else None
-        if acc is not None:
-            acc.new_window({name: self.data[name].value for name in acc.names})
-        converged, warning = not self.implicit, None
-        res_norms: dict[str, float] = {}
-        k = 0
+        if self.accelerator is not None:
+            self.accelerator.new_window()
+        previous = {name: d.value.copy() for name, d in self.data.items()}
         for k in range(1, self.max_iterations + 1):
             if k > 1:
-                for p in self.order:
-                    self._call(p, "restore_state")
-            window = Window(n, t_start, dt, iteration=k, write=write, last=last)
-            if k == 1:
-                self.lead_sweep(window)
+                self.restore()
+            it_window = replace(window, iteration=k)
             x = {name: self.data[name].value.copy() for name in self.iterated}
-            self.sweep(window)
-            t_c = time.perf_counter()
-            x_tilde = {name: d.value for name, d in self.data.items()}
-            residuals = {
-                name: x_tilde[name] - (x[name] if name in x else prev_out[name]) for name in self.data
-            }
-            res_norms = {name: float(np.linalg.norm(r)) for name, r in residuals.items()}
-            prev_out = {name: v.copy() for name, v in x_tilde.items()}
-            if self.implicit:
-                converged = self.criteria.check(
-                    k, residuals, x_tilde, {m: d.mapping.map for m, d in self.data.items()}) if self.criteria else False
-            self.t_coupler += time.perf_counter() - t_c
-            measures = dict(self.criteria.values) if (self.criteria is not None and self.implicit) else {}
-            done = (not self.implicit) or converged or k == self.max_iterations
-            relax = None
-            if not done and acc is not None:
-                t_a = time.perf_counter()
-                new = acc.update({m: x[m] for m in acc.names}, {m: x_tilde[m] for m in acc.names})
-                for m, v in new.items():
-                    self.data[m].value = v
-                dta = time.perf_counter() - t_a
-                self.t_acceleration += dta
-                self.t_coupler += dta
-                relax = getattr(acc.acc, "relaxation", None)
-            if self.history is not None:
-                # relaxation: the factor applied to this iteration's residual (None for
-                # quasi-Newton updates and for the last iteration of a window)
-                self.history.iteration(n, k, res_norms, measures, relax)
+            self.sweep(it_window)
+            with self.clock.coupler_work():
+                residuals = {name: d.value - (x[name] if name in x else previous[name])
+                             for name, d in self.data.items()}
+                norms = {name: float(np.linalg.norm(r)) for name, r in residuals.items()}
+                previous = {name: d.value.copy() for name, d in self.data.items()}
+                converged = self.converged(k, residuals)
+            done = converged or k == self.max_iterations
+            relaxation = None if done else self.accelerate(x)
+            self.notify("iteration_done", it_window, IterationRecord(k, norms, self.measures(), relaxation))
             if done:
-                break
-        if self.implicit and not converged:
-            msg = f"window {n} (t = {t_start + dt:.6g}): not converged in {self.max_iterations} iterations " + ", ".join(
-                f"|r[{m}]| = {v:.3e}" for m, v in res_norms.items()
-            )
-            if self.on_max_iterations == "error":
-                if self.history is not None:
-                    self.history.warning(n, msg)
-                raise CouplingError(msg)
-            warning = msg
-            self.warnings.append(msg)
-        window = Window(n, t_start, dt, iteration=k, write=write, last=last)
+                return k, converged, norms
+
+    def converged(self, k: int, residuals: dict[str, np.ndarray]) -> bool:
+        """Explicit schemes: always; implicit: the convergence criteria on this iteration."""
+        if not self.implicit:
+            return True
+        if self.criteria is None:
+            return False
+        outputs = {name: d.value for name, d in self.data.items()}
+        return self.criteria.check(k, residuals, outputs, {m: d.mapping.map for m, d in self.data.items()})
+
+    def measures(self) -> dict[str, float]:
+        return dict(self.criteria.values) if (self.criteria is not None and self.implicit) else {}
+
+    def accelerate(self, x: dict[str, np.ndarray]) -> float | None:
+        """x_{k+1} from the sweep's input x and output x~ (the current values); returns the
+        relaxation factor used, if the accelerator has one."""
+        acc = self.accelerator
+        if acc is None:
+            return None
+        with self.clock.coupler_work("acceleration"):
+            new = acc.update({m: x[m] for m in acc.names}, {m: self.data[m].value for m in acc.names})
+            for m, v in new.items():
+                self.data[m].value = v
+        return self.relaxation()
+
+    def relaxation(self) -> float | None:
+        return getattr(self.accelerator.acc, "relaxation", None) if self.accelerator is not None else None
+
+    def not_converged(self, window: Window, norms: dict[str, float]) -> str:
+        """At max_iterations: raise (policy "error") or return the warning to record."""
+        msg = (f"window {window.index} (t = {window.t_end:.6g}): not converged in {self.max_iterations} "
+               "iterations " + ", ".join(f"|r[{m}]| = {v:.3e}" for m, v in norms.items()))
+        if self.on_max_iterations == "error":
+            raise CouplingError(msg)
+        return msg
+
+    def accept(self, window: Window) -> None:
+        """accept(window) on every participant; the accelerator closes its window; the accepted
+        values are kept for the predictor (as many as it extrapolates from)."""
         for p in self.order:
             self._call(p, "accept", window)
-        if acc is not None:
-            acc.end_window()
-        for d in self.data.values():
+        if self.accelerator is not None:
+            self.accelerator.end_window()
+        keep = self.predictor.history_length if self.predictor is not None else 0
+        for name in self.iterated:
+            d = self.data[name]
             d.past.insert(0, d.value.copy())
-            del d.past[3:]
-        self.iterations.append(k)
-        self.total_iterations += k
-        if self.history is not None:
-            self.history.window(
-                index=n,
-                time=t_start + dt,
-                iterations=k,
-                converged=bool(converged),
-                residuals=res_norms,
-                relaxation=(getattr(acc.acc, "relaxation", None) if acc is not None else None),
-                participant_times={p: self.t_participant[p] - tp0[p] for p in self.order},
-                coupler_time=self.t_coupler - tc0,
-                mapping_time=self.t_mapping - tm0,
-                acceleration_time=self.t_acceleration - ta0,
-                wall_time=time.perf_counter() - wall0,
-                warning=warning,
-            )
-        for obs in self.observers:
-            obs.window(self, window)
-        if self.progress is not None:
-            flag = "" if converged else "  (NOT CONVERGED, accepted)"
-            if self.implicit and self.criteria is not None and self.criteria.values:
-                shown = {"/".join(key.split(":")[:2]): v for key, v in self.criteria.values.items()}
-            else:
-                shown = {f"|r[{m}]|": v for m, v in res_norms.items()}
-            self.progress(
-                f"window {n:5d}  t = {t_start + dt:.4e}  it = {k:3d}  "
-                + "  ".join(f"{m} = {v:.2e}" for m, v in shown.items())
-                + flag
-            )
-        return k
+            del d.past[keep:]

@@ -23,16 +23,23 @@ from .parallel_explicit import ParallelExplicit
 
 
 class ParallelImplicit(ParallelExplicit):
+    DEFAULTS = {"lead": []}
     implicit = True
     parallel = True
 
-    def lead_sweep(self, window):
-        if not self.lead:
-            return
-        self._run_parallel(window, self.lead)
+    def __init__(self, participants, data, *, lead: list[str] | None = None, **options):
+        super().__init__(participants, data, **options)
+        self.lead = list(lead or [])
+
+    def predict(self, window):
+        """The predictor's extrapolation, then the lead participants solve with it: their
+        outputs are the first iterate of the fields they write."""
+        super().predict(window)
+        if self.lead:
+            self._run_parallel(window, self.lead)
 
     def sweep(self, window):
-        if self.lead and window.iteration == 1:
+        if self.lead and window.iteration == 1:   # the lead has solved this iteration already
             self._run_parallel(window, [p for p in self.order if p not in self.lead])
         else:
             super().sweep(window)

@@ -90,17 +90,17 @@ bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench
 
 stress-flap: setup
-	$(PY) -m cases.perpendicular_flap.stress
+	$(PY) -m cases.perpendicular_flap.bench_stress
 
 bench-valve2d: setup
 	$(PY) -m cases.valve_2d.bench
 
-# the seed-size Taylor-Hood run (cost at the seed's unknowns), the Crouzeix-Raviart run with
+# the paper-size Taylor-Hood run (cost at the paper's unknowns), the Crouzeix-Raviart run with
 # leaflet contact (the closing), and the held-closed leak study (measured: ~12 + 24 + 6 min, 50 min in all)
 bench-valve3d: setup
 	$(PY) -m cases.valve_3d.bench
 	$(PY) -m cases.valve_3d.bench --pair crouzeix_raviart --contact 1e9 --tag cr
-	$(PY) -m cases.valve_3d.closed
+	$(PY) -m cases.valve_3d.bench_closed
 
 # medium mesh, the whole plan: steady runs, the steady coupling comparison, the pulsatile three- and
 # one-layer IQN-ILS runs (three cycles) and the pulsatile loose / Aitken comparison over one cycle (~3 h)

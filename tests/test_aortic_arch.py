@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from cases.aortic_arch import geometry as g
+from cases.aortic_arch import mesh as M
 from cases.aortic_arch import post
 
 ARCH = g.Arch()
-COARSE = g.RESOLUTIONS["coarse"]
+COARSE = M.RESOLUTIONS["coarse"]
 
 
 def test_layer_radii_and_analytic_volumes():
@@ -47,7 +48,7 @@ def test_wall_mesh_layers_tags_and_volumes(tmp_path):
     from dolfinx import fem
     from solid_fenicsx.meshes import gmsh_file_mesh
 
-    p = g.write_wall_msh(tmp_path / "wall.msh", ARCH, COARSE)
+    p = M.write_wall_msh(tmp_path / "wall.msh", ARCH, COARSE)
     w = gmsh_file_mesh(str(p), 3)
     m = w.mesh
     assert m.topology.cell_name() == "hexahedron"
@@ -83,7 +84,7 @@ def test_sampler_finds_the_layer_of_every_point(tmp_path):
     from dolfinx import geometry
     from solid_fenicsx.meshes import gmsh_file_mesh
 
-    w = gmsh_file_mesh(str(g.write_wall_msh(tmp_path / "wall.msh", ARCH, COARSE)), 3)
+    w = gmsh_file_mesh(str(M.write_wall_msh(tmp_path / "wall.msh", ARCH, COARSE)), 3)
     m = w.mesh
     tag = np.zeros(m.topology.index_map(3).size_local, dtype=int)
     tag[w.cell_tags.indices] = w.cell_tags.values
@@ -107,7 +108,7 @@ def test_fluid_mesh_volume_and_patches(tmp_path):
     arch is swept in straight steps of pi / (2 n_arc), which scales its part by sin(x)/x."""
     import meshio
 
-    p = g.write_fluid_msh(tmp_path / "fluid.msh", ARCH, COARSE)
+    p = M.write_fluid_msh(tmp_path / "fluid.msh", ARCH, COARSE)
     msh = meshio.read(p)
     hexes = msh.cells_dict["hexahedron"]
     assert len(hexes) == COARSE.fluid_cells() == 2304
@@ -133,7 +134,7 @@ def test_fluid_mesh_volume_and_patches(tmp_path):
 
 def test_layer_moduli_seed_eq35():
     from solid_fenicsx.materials import layer_moduli
-    from cases.aortic_arch.bench import materials
+    from cases.aortic_arch.plan import materials
 
     Ei, Em, Ea = layer_moduli(6.5e6, ARCH.h, ARCH.R)
     assert Ei == pytest.approx(2.984140e6, abs=1.0) and Em == pytest.approx(8.952421e6, abs=1.0) and Ea == Ei
@@ -165,13 +166,13 @@ def test_coupled_smoke_lame_displacement(tmp_path):
     being exact, so the bound is 15 % / 20 %)."""
     from fluid_openfoam.participant import ADAPTER_LIB
     from cases import runner
-    from cases.aortic_arch import bench, meshes
+    from cases.aortic_arch import plan
 
     if not ADAPTER_LIB.exists():
         pytest.skip("adapter not built: run make setup")
-    meshes.wall_mesh("coarse")
+    M.wall_mesh("coarse")
     dt = 0.02
-    case = bench.load_case("smoke", 1350.0, "1layer", "iqn-ils", "coarse", dt, 2 * dt, extra={
+    case = plan.load_case("smoke", 1350.0, "1layer", "iqn-ils", "coarse", dt, 2 * dt, extra={
         "run": {"output_dir": str(tmp_path), "history": False},
         "participants": {"fluid": {"work_dir": str(tmp_path / "fluid")}}})
     cap = []
@@ -227,11 +228,11 @@ def test_waveform_phases_and_scaling():
 
 
 def test_pulsatile_compare_on_hand_made_series():
-    """bench.pulsatile_compare on made-up series (no solver): a loose run whose largest
+    """compare.pulsatile_compare on made-up series (no solver): a loose run whose largest
     displacement doubles every window from window 3 is flagged at the first window above twice
     the implicit one, with growth 2.0; the pressure distance is relative to the implicit peak;
     per-cycle means use the windows (c, c + 1]."""
-    from cases.aortic_arch import bench
+    from cases.aortic_arch import compare
 
     dt, n = 0.25, 8                               # two "cycles" of 4 windows
     t = [dt * (i + 1) for i in range(n)]
@@ -246,7 +247,7 @@ def test_pulsatile_compare_on_hand_made_series():
     loose_u = [1.0, 1.0, 4.0, 8.0, 16.0, 32.0]
     runs = {"pulsatile_Re4000_3layer": run("iqn-ils", u, p, [4, 5, 4, 5, 4, 4, 4, 4]),
             "pcompare_Re4000_3layer_explicit": run("explicit", loose_u, [10.0, -5.0, 3.0, 0.0, 0.0, 0.0], [1] * 6)}
-    out = bench.pulsatile_compare(runs)["pcompare_Re4000_3layer_explicit"]
+    out = compare.pulsatile_compare(runs)["pcompare_Re4000_3layer_explicit"]
     assert out["first_window_over_2x_iqn"] == 3 and out["t_first_over_2x_iqn"] == pytest.approx(0.75)
     assert out["growth_per_window_last3"] == pytest.approx([2.0, 2.0, 2.0])
     assert out["diff_p_asc_vs_iqn_over_peak"][2] == pytest.approx(0.1)
@@ -260,12 +261,12 @@ def test_instants_are_interpolated_between_their_two_windows():
     """The t1..t4 samples do not depend on the window grid: an instant between two windows is
     served by exactly those two (lower, then upper) and the interpolated snapshot of a field
     linear in time equals the field at the instant; an instant on the grid is taken as is."""
-    from cases.aortic_arch import bench
+    from cases.aortic_arch import sampling
 
     dt, times = 0.01, {"a": 0.0437, "b": 0.05}
     pending, roles = {}, []
     for i in range(1, 8):
-        exact, lower, upper = bench.instant_roles(times, i * dt, dt, pending)
+        exact, lower, upper = sampling.instant_roles(times, i * dt, dt, pending)
         roles.append((round(i * dt, 6), exact, lower, upper))
         pending.update({k: None for k in lower})
     assert [r for r in roles if any(r[1:])] == [(0.04, [], ["a"], []), (0.05, ["b"], [], ["a"])]
@@ -276,7 +277,7 @@ def test_instants_are_interpolated_between_their_two_windows():
                 "profiles": {"r": np.array([0.01, 0.011]), "layer": np.array([1, 2]), "alphas": [22.5],
                              "22.5": {"rr": np.array([3.0 - t, 3.0 - t])}}}
 
-    s = bench.interpolate_snapshot(snap(0.04), snap(0.05), 0.0437)
+    s = sampling.interpolate_snapshot(snap(0.04), snap(0.05), 0.0437)
     ref = snap(0.0437)
     assert s["t"] == 0.0437 and s["bracket"] == [0.04, 0.05]
     assert np.allclose(s["along"]["tt"], ref["along"]["tt"], rtol=1e-13)

@@ -88,9 +88,9 @@ def coarse_flap(tmp_path_factory):
 
 
 def _push(mesh, work, section, tip=0.2, steps=10, quality=settings.Quality()):
-    from cases.perpendicular_flap import fluid_mesh
+    from cases.perpendicular_flap import mesh as flap_mesh
     from mesh_motion.movemesh import Bending, push
-    bnd = {n: ("empty" if r == "empty" else "fixed") for n, r in fluid_mesh.PATCHES.items()}
+    bnd = {n: ("empty" if r == "empty" else "fixed") for n, r in flap_mesh.PATCHES.items()}
     return push(mesh, work, bnd, settings.from_section(section), quality,
                 Bending("flap", tip / steps, steps))
 

@@ -1,6 +1,6 @@
 """The closed 3-D valve (cases/valve_3d): the coaptation measures of the bench, and the flow
-through the leaflet held shut in its stress-free closed shape (cases/valve_3d/closed.py), Stokes
-on the seed-level sinus mesh with 2 x 2 control points per leaflet face. docs/valve.md, "Flow
+through the leaflet held shut in its stress-free closed shape (cases/valve_3d/bench_closed.py), Stokes
+on the paper_size sinus mesh with 2 x 2 control points per leaflet face. docs/valve.md, "Flow
 through the held closed valve", has the full density study these pin."""
 
 import numpy as np
@@ -8,14 +8,15 @@ import pytest
 import scipy.sparse as sp
 
 pytest.importorskip("dolfinx_solver")
-from cases.valve_3d import bench as B  # noqa: E402
-from cases.valve_3d import closed as C  # noqa: E402
+from cases.valve_3d import bench_closed as C  # noqa: E402
+from cases.valve_3d import findings as F  # noqa: E402
 from cases.valve_3d import mesh as M  # noqa: E402
 from cases.valve_3d import params as P  # noqa: E402
+from cases.valve_3d import sampling as S  # noqa: E402
 
 
 def _reference_quads():
-    _, _, nr, nc, nt = P.LEVELS["seed"]
+    _, _, nr, nc, nt = P.LEVELS["paper_size"]
     return M.leaflet_mesh(nr, nc, nt)[2]
 
 
@@ -26,7 +27,7 @@ def test_coaptation_measures_of_the_closed_and_a_rotated_leaflet():
     r_max sin(delta) exactly, and the uncovered centre grows by the wedge that opens there."""
     quads = _reference_quads()
     Ev = sp.identity(quads.size, format="csr")
-    c = B.coaptation(quads, Ev, np.zeros(quads.size))
+    c = S.coaptation(quads, Ev, np.zeros(quads.size))
     hole = 0.5 * P.THETA_C * (P.RHO0 * P.R) ** 2
     assert c["tip_radius"] == pytest.approx(P.RHO0 * P.R, rel=1e-12)
     assert c["free_edge_gap"] < 1e-15
@@ -34,7 +35,7 @@ def test_coaptation_measures_of_the_closed_and_a_rotated_leaflet():
     delta = np.radians(2.0)
     x = quads.reshape(-1, 3)
     rot = np.array([[np.cos(delta), np.sin(delta), 0], [-np.sin(delta), np.cos(delta), 0], [0, 0, 1]])
-    c2 = B.coaptation(quads, Ev, (x @ rot.T - x).ravel())
+    c2 = S.coaptation(quads, Ev, (x @ rot.T - x).ravel())
     r_edge = np.hypot(x[:, 0], x[:, 1]).max()
     assert c2["free_edge_gap"] == pytest.approx(r_edge * np.sin(delta), rel=1e-9)
     wedge = 0.5 * delta * (P.R / 4) ** 2 - 0.5 * delta * (P.RHO0 * P.R) ** 2
@@ -58,19 +59,19 @@ def test_held_closed_valve_backflow(pair, most, least):
 
 
 def test_diastole_stops_only_when_area_and_backflow_have_settled():
-    """bench._settled: over the last SETTLE_STEPS steps the area must have fallen by less than
+    """findings.settled: over the last SETTLE_STEPS steps the area must have fallen by less than
     SETTLE_FRACTION of the valve area and the backflow changed by less than
     SETTLE_FLOW_FRACTION of itself; a run whose area has stopped but whose backflow still
     falls by 9 % per step (the first contact run) goes on."""
-    n = B.SETTLE_STEPS
+    n = F.SETTLE_STEPS
     a_valve = np.pi * P.R**2
     area = np.full(n + 1, 0.04 * a_valve)
     steady = np.full(n + 1, -60e-6)
     falling = -60e-6 * 0.91 ** np.arange(n + 1)
-    assert B._settled(area, steady, n)
-    assert not B._settled(area, steady, n - 1)          # too few diastole steps
-    assert not B._settled(area, falling, n)
-    closing = area - np.linspace(0, 2 * B.SETTLE_FRACTION * a_valve, n + 1)
-    assert not B._settled(closing, steady, n)
+    assert F.settled(area, steady, n)
+    assert not F.settled(area, steady, n - 1)          # too few diastole steps
+    assert not F.settled(area, falling, n)
+    closing = area - np.linspace(0, 2 * F.SETTLE_FRACTION * a_valve, n + 1)
+    assert not F.settled(closing, steady, n)
     reopening = area + np.linspace(0, 0.1 * a_valve, n + 1)  # prolapse: the area grows
-    assert B._settled(reopening, steady, n)
+    assert F.settled(reopening, steady, n)

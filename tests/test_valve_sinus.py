@@ -12,7 +12,7 @@ from dolfinx import fem, mesh as dmesh  # noqa: E402
 from cases.valve_3d import mesh as M  # noqa: E402
 from cases.valve_3d import params as P  # noqa: E402
 
-H_NEAR, H_FAR = P.LEVELS["seed"][:2]
+H_NEAR, H_FAR = P.LEVELS["paper_size"][:2]
 
 
 @pytest.fixture(scope="module")

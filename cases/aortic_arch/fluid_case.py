@@ -29,6 +29,7 @@ from fluid_openfoam.participant import ADAPTER_LIB
 from mesh_motion import settings as motion_settings
 
 from . import geometry as g
+from .mesh import RESOLUTIONS, write_fluid_msh
 
 RHO, MU = 1050.0, 0.0035
 NU = MU / RHO
@@ -54,7 +55,7 @@ def inlet_condition(rows: list[tuple[float, float]]) -> dict:
 
 def write_mesh(case_dir: Path, resolution: str = "coarse", arch: g.Arch = g.Arch()) -> None:
     d = Path(case_dir)
-    import_msh(d, g.write_fluid_msh(d / "arch_fluid.msh", arch, g.RESOLUTIONS[resolution]), PATCH_TYPES)
+    import_msh(d, write_fluid_msh(d / "arch_fluid.msh", arch, RESOLUTIONS[resolution]), PATCH_TYPES)
 
 
 def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: bool = True,

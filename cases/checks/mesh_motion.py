@@ -1,5 +1,5 @@
 """`make check-mesh-motion`: how far each mesh-motion setting can bend the perpendicular flap's
-fluid mesh (cases/perpendicular_flap/fluid_mesh.py, 2790 cells) before the first inverted or
+fluid mesh (cases/perpendicular_flap/mesh.py, 2790 cells) before the first inverted or
 unacceptable cell, and the mesh-quality guard stopping a coupled pimpleFoam run on a deliberately
 distorted mesh. Real OpenFOAM runs (moveMesh, pimpleFoam); writes build/checks/mesh_motion.json.
 
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases.perpendicular_flap import fluid_mesh
+from cases.perpendicular_flap import mesh as flap_mesh
 from cases.perpendicular_flap.fluid_case import flap_fluid_case, write_flap_fluid
 from coupler.participant import ParticipantError, Window
 from fluid_openfoam.foam_fields import time_dirs
@@ -54,13 +54,13 @@ EXTRA = {
 
 
 def boundary() -> dict[str, str]:
-    return {n: ("empty" if r == "empty" else "fixed") for n, r in fluid_mesh.PATCHES.items()}
+    return {n: ("empty" if r == "empty" else "fixed") for n, r in flap_mesh.PATCHES.items()}
 
 
 def push_all(mesh: Path, methods: dict) -> dict:
     out = {}
     for key, sec in methods.items():
-        spec = settings.parse(sec, f"{__name__}:{key}", mesh_patches=fluid_mesh.PATCHES)
+        spec = settings.parse(sec, f"{__name__}:{key}", mesh_patches=flap_mesh.PATCHES)
         r = push(mesh, RUNS / key, boundary(), settings.motion_dict(spec), QUALITY,
                  Bending("flap", STEP, int(round(MAX_TIP / STEP))))
         bad = r.first_bad
@@ -98,7 +98,7 @@ def bend(x0: np.ndarray, tip: float) -> np.ndarray:
 
 def guarded_run(abort: bool) -> dict:
     """Three windows of the coupled fluid: two gentle bends, then :func:`fold`."""
-    motion = settings.from_section({"method": "seed", "n": 2}, "check", fluid_mesh.PATCHES)
+    motion = settings.from_section({"method": "seed", "n": 2}, "check", flap_mesh.PATCHES)
     case = flap_fluid_case(dt=0.01, end_time=1.0, motion=motion,
                            extra_functions={"meshQuality": settings.quality_function(QUALITY, abort=abort)})
     d = write_flap_fluid(case, RUNS / ("guard" if abort else "unguarded"))
@@ -156,7 +156,7 @@ def main() -> dict:
         "max_tip_deflection": {k: v["max_tip"] for k, v in main_rows.items()},
         "max_tip_deflection_extra": {k: v["max_tip"] for k, v in extra_rows.items()},
         "details": {**main_rows, **extra_rows},
-        "step_m": STEP, "thresholds": QUALITY.__dict__, "mesh_cells": fluid_mesh.cell_count(1),
+        "step_m": STEP, "thresholds": QUALITY.__dict__, "mesh_cells": flap_mesh.cell_count(1),
         "seed_beats_uniform": main_rows["seed_n2"]["max_tip"] > main_rows["uniform"]["max_tip"],
         "guard_triggered": guard_ok,
         "guard": guarded,

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
 
 HERE = Path(__file__).resolve().parent
 E, NU, H, R, RHO_F = 3e5, 0.3, 0.001, 0.005, 1000.0
@@ -68,14 +68,12 @@ def wave_speed(t: np.ndarray, rows: list[dict]) -> float:
 
 
 def run_one(acc: str, level: float, dt: float, windows: int) -> dict:
-    out = f"build/runs/tube_{acc}_l{level:g}_dt{dt:g}"
+    out = bench_tools.RUNS / f"tube_{acc}_l{level:g}_dt{dt:g}"
     accel = ({"type": "iqn-ils", "initial_relaxation": 0.01, "reuse": 8, "filter": "QR2", "filter_limit": 1e-2}
              if acc == "iqn-ils" else {"type": "aitken", "initial_relaxation": 0.01})
-    case = runner.load(HERE / "tube.toml", {
-        "run": {"end_time": windows * dt, "dt": dt, "output_dir": out},
+    case = bench_tools.scene(HERE / "tube.toml", out, {
         "coupling": {"acceleration": runner.Replace(accel)},
-        "participants": {"fluid": {"work_dir": f"{out}/fluid", "dt": dt, "generator_params": {"level": level}},
-                         "solid": {"dt": dt}}})
+        "participants": {"fluid": {"generator_params": {"level": level}}}}, end=windows * dt, dt=dt)
     obs = []
     res = runner.run(case, observers=[lambda r: obs.append(RadialWall(r)) or obs[-1]])
     w = obs[0]
@@ -128,12 +126,7 @@ def main(argv=None) -> int:
 
 
 def plot(rows: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (a, b) = bench_tools.pyplot().subplots(1, 2, figsize=(11, 4))
     for r in rows:
         a.plot(r["series"]["time"] * 1e3, r["series"]["ur_mid"] * 1e3,
                label=f"{r['accelerator']} level {r['level']:g} dt {r['dt']:g}")
@@ -148,9 +141,7 @@ def plot(rows: list[dict], path: Path) -> None:
     b.set_ylabel("relative error")
     b.legend(fontsize=7)
     b.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    bench_tools.save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ from fluid_openfoam.case_setup import FluidCase, run_tool, write_case
 from fluid_openfoam.foam_dict import Raw
 from fluid_openfoam.participant import ADAPTER_LIB
 
-from . import fluid_mesh
+from . import mesh
 
 RHO, MU = 1000.0, 0.003
 P_IN, T_PULSE, T_DROP = 1333.2, 3e-3, 1e-4
@@ -30,11 +30,11 @@ def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: 
     opts = dict(convection="Gauss linearUpwind grad(U)", n_correctors=3, n_nonorth=0,
                 p_tolerance=1e-9, u_tolerance=1e-11, p_solver="PCG")  # GAMG: FPE in its scaling here
     opts.update(kw)
-    case = FluidCase(patches=dict(fluid_mesh.PATCHES), nu=MU / RHO, rho=RHO, dt=float(dt), end_time=1e3,
+    case = FluidCase(patches=dict(mesh.PATCHES), nu=MU / RHO, rho=RHO, dt=float(dt), end_time=1e3,
                      inlet_pressure_table=pressure_table(), ddt=ddt, motion=motion, n_procs=n_procs,
                      decomposition=(1, 1, 2), **opts)
 
-    def mesh(d: Path) -> None:
-        fluid_mesh.write_block_mesh(d, level)
+    def write_mesh(d: Path) -> None:
+        mesh.write_block_mesh(d, level)
         run_tool(d, "blockMesh")
-    return write_case(case, Path(work_dir), mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)
+    return write_case(case, Path(work_dir), write_mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)

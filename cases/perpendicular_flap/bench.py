@@ -25,21 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
+from cases.series import first_peak
+
+from .post import plot_tip
 
 HERE = Path(__file__).resolve().parent
-
-
-def first_peak(t: np.ndarray, x: np.ndarray) -> tuple[float, float]:
-    """First local maximum of x(t) (parabolic refinement through the three samples)."""
-    for i in range(1, len(x) - 1):
-        if x[i] >= x[i - 1] and x[i] > x[i + 1]:
-            a, b, c = x[i - 1], x[i], x[i + 1]
-            den = a - 2 * b + c
-            s = 0.5 * (a - c) / den if den != 0 else 0.0
-            dt = t[i] - t[i - 1]
-            return float(b - 0.25 * (a - c) * s), float(t[i] + s * dt)
-    return float(x.max()), float(t[int(np.argmax(x))])
 
 
 # The serial variant: Gauss-Seidel, IQN-ILS on the displacement, convergence measured on what
@@ -51,18 +42,17 @@ SERIAL_IQN = {"scheme": "serial-implicit", "lead": None,
                                               "filter": "QR2", "filter_limit": 1e-2, "data": ["Displacement"]})}
 
 
-def scene(name: str, end: float, level: float, out: str) -> dict:
-    o = {"run": {"end_time": end, "output_dir": f"build/runs/{out}"},
-         "participants": {"fluid": {"work_dir": f"build/runs/{out}/fluid",
-                                    "generator_params": {"level": level}}}}
+def scene_overrides(name: str, level: float) -> dict:
+    """What scene ``name`` changes in its case file (beyond the run's directory and end)."""
+    o = {"participants": {"fluid": {"generator_params": {"level": level}}}}
     if name == "prescribed":
         o["participants"]["replay"] = {"file": "build/runs/flap_bench_coupled/data.h5"}
     if name == "coupled_serial":
         o["coupling"] = SERIAL_IQN
-        o["run"]["record"] = []
+        o["run"] = {"record": []}
     if name == "coupled_no_lead":      # the case file without its lead: plain Jacobi sweeps
         o["coupling"] = {"lead": None}
-        o["run"]["record"] = []
+        o["run"] = {"record": []}
     return o
 
 
@@ -78,7 +68,8 @@ def main(argv=None) -> int:
                             ("coupled_serial", "case.toml", "flap_bench_coupled_serial"),
                             ("fluid_only", "rigid.toml", "flap_bench_rigid"),
                             ("prescribed", "replay.toml", "flap_bench_replay")):
-        case = runner.load(HERE / file, scene(name, args.end, args.level, out))
+        case = bench_tools.scene(HERE / file, bench_tools.RUNS / out, scene_overrides(name, args.level),
+                                 end=args.end)
         print(f"-- {name}: {case.run.windows} windows", flush=True)
         r = runner.run(case)
         res[name] = r
@@ -119,7 +110,7 @@ def main(argv=None) -> int:
     print("coupled run, where the time goes: " + ", ".join(f"{k} {v:.1f} s" for k, v in c.times.items()))
     runner.write_csv("flap", {"time": tip["time"], "tip_dx": tip["tip_x"], "tip_dy": tip["tip_y"]})
     p = runner.write_json("flap", out)
-    plot(tip, runner.BENCH / "flap.png")
+    plot_tip(tip, runner.BENCH / "flap.png")
     print(f"wrote {p}, {runner.BENCH / 'flap.csv'}, {runner.BENCH / 'flap.png'}")
     return 0
 
@@ -130,24 +121,6 @@ def tip_diff(other: str) -> float:
     a = runner.read_csv(Path("build/runs/flap_bench_coupled/watch_tip.csv"))["tip_x"]
     b = runner.read_csv(Path(f"build/runs/{other}/watch_tip.csv"))["tip_x"]
     return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
-
-
-def plot(tip: dict, path: Path, title: str = "Perpendicular flap: tip x-displacement") -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(tip["time"], tip["tip_x"])
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("tip x-displacement [m]")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ from fluid_openfoam.case_setup import FluidCase, run_tool, write_case
 from fluid_openfoam.foam_dict import Raw
 from fluid_openfoam.participant import ADAPTER_LIB
 
-from . import fluid_mesh
+from . import mesh
 
 RHO, NU, U_IN = 1.0, 1.0, 10.0
 
@@ -26,17 +26,17 @@ def flap_fluid_case(dt: float = 0.01, end_time: float = 5.0, moving: bool = True
     if tight:
         opts.update(p_tolerance=1e-12, u_tolerance=1e-13, motion_tolerance=1e-12)
     opts.update(kw)
-    return FluidCase(patches=dict(fluid_mesh.PATCHES), nu=NU, rho=RHO, dt=dt, end_time=end_time,
+    return FluidCase(patches=dict(mesh.PATCHES), nu=NU, rho=RHO, dt=dt, end_time=end_time,
                      inlet_velocity=(U_IN, 0.0, 0.0), ddt=ddt,
                      motion=(motion or motion_settings()) if moving else None,
                      n_procs=n_procs, **opts)
 
 
 def write_flap_fluid(case: FluidCase, case_dir: Path, level: float = 1) -> Path:
-    def mesh(d: Path) -> None:
-        fluid_mesh.write_block_mesh(d, level)
+    def write_mesh(d: Path) -> None:
+        mesh.write_block_mesh(d, level)
         run_tool(d, "blockMesh")
-    return write_case(case, Path(case_dir), mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)
+    return write_case(case, Path(case_dir), write_mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)
 
 
 def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: bool = True,

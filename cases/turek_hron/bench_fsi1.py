@@ -7,66 +7,31 @@ against wall time)."""
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
 
 from .geometry import REFERENCE
+from .sampling import Loads
 
 HERE = Path(__file__).resolve().parent
 REF = REFERENCE["FSI1"]
 
 
-class Loads:
-    """Drag and lift per window: the flag's face forces plus the cylinder's monitor total.
-    With ``path``, the rows are also appended to a CSV (time, drag, lift) every ``every``
-    windows, so a long run that stops or is killed leaves its load history on disk."""
-
-    def __init__(self, run, path: Path | None = None, every: int = 100):
-        self.fluid = run.participants["fluid"]
-        self.rows = []
-        self.path, self.every, self._written = path, every, 0
-        if path is not None:
-            Path(path).write_text("time,drag,lift\n")
-
-    def window(self, scheme, window):
-        f = scheme.data["Force"].value.sum(axis=0) + self.fluid.monitor_forces["cylinder"]
-        self.rows.append((window.t_end, f[0], f[1]))
-        if self.path is not None and len(self.rows) - self._written >= self.every:
-            self.flush()
-
-    def flush(self) -> None:
-        if self.path is None:
-            return
-        with open(self.path, "a") as fh:
-            for row in self.rows[self._written:]:
-                fh.write(",".join(repr(float(x)) for x in row) + "\n")
-        self._written = len(self.rows)
-
-
-def cells(case_dir: Path) -> int:
-    head = (Path(case_dir) / "constant" / "polyMesh" / "owner").read_text()[:2000]
-    m = re.search(r"nCells:\s*(\d+)", head)
-    return int(m.group(1)) if m else -1
-
-
 def run_level(level: float, end: float, dt: float) -> dict:
-    out = f"build/runs/fsi1_level{level:g}"
-    case = runner.load(HERE / "fsi1.toml", {
-        "run": {"end_time": end, "dt": dt, "output_dir": out},
-        "participants": {"fluid": {"work_dir": f"{out}/fluid", "dt": dt, "generator_params": {"level": level}},
-                         "solid": {"dt": dt}}})
+    out = bench_tools.RUNS / f"fsi1_level{level:g}"
+    case = bench_tools.scene(HERE / "fsi1.toml", out, {"participants": {"fluid": {"generator_params": {"level": level}}}},
+                             end=end, dt=dt)
     loads = []
     res = runner.run(case, observers=[lambda r: loads.append(Loads(r)) or loads[-1]])
     t, drag, lift = np.array(loads[0].rows).T
-    a = runner.read_csv(Path(out) / "watch_A.csv")
+    a = runner.read_csv(out / "watch_A.csv")
     ux, uy = a["A_x"] * 1e3, a["A_y"] * 1e3
     last = t > t[-1] - 1.0
-    row = {"level": level, "cells": cells(Path(out) / "fluid"), "dt": dt,
+    row = {"level": level, "cells": bench_tools.fluid_cells(out / "fluid"), "dt": dt,
            "ux_mm": float(ux[-1]), "uy_mm": float(uy[-1]), "drag": float(drag[-1]), "lift": float(lift[-1]),
            "steady_change_last_1s": float(max(np.ptp(uy[last]) / max(abs(uy[-1]), 1e-12),
                                               np.ptp(lift[last]) / max(abs(lift[-1]), 1e-12))),
@@ -102,12 +67,7 @@ def main(argv=None) -> int:
 
 
 def plot(levels: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = bench_tools.pyplot().subplots(figsize=(6, 4))
     w = [r["loop_s"] for r in levels]
     for k in ("err_ux_mm", "err_uy_mm", "err_drag", "err_lift"):
         ax.loglog(w, [max(r[k], 1e-6) for r in levels], "o-", label=k[4:])
@@ -116,9 +76,7 @@ def plot(levels: list[dict], path: Path) -> None:
     ax.set_title("FSI1: error against run time (levels %s)" % ", ".join(f"{r['level']:g}" for r in levels))
     ax.legend()
     ax.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    bench_tools.save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """`make bench-fsi3` (long: hours on 2 cores): Turek-Hron FSI3, the strongest added mass of the
 benchmark (U = 2 m/s, Re = 200, mu_s = 2e6, rho_s/rho_f = 1). Runs the case from rest through
 the 2 s inflow ramp until the flag oscillates periodically, then finds mean, amplitude and
-frequency of ux(A), uy(A), drag and lift by itself (cases/turek_hron/periodic.py) over the last
+frequency of ux(A), uy(A), drag and lift by itself (cases/series.py) over the last
 ``--analyse`` seconds and compares them with the reference (mean +- amplitude [Hz]).
 Writes build/bench/fsi3.json and build/bench/fsi3.csv (time, ux_mm, uy_mm, drag, lift)."""
 
@@ -15,11 +15,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
+from cases.series import periodic_stats
 
-from .bench_fsi1 import Loads, cells
 from .geometry import REFERENCE
-from .periodic import stats
+from .sampling import Loads
 
 HERE = Path(__file__).resolve().parent
 REF = REFERENCE["FSI3"]
@@ -47,15 +47,15 @@ def main(argv=None) -> int:
     dt = args.dt
     failure = None
     if not args.analyse_only:
-        case = runner.load(HERE / "fsi1.toml", {
+        case = bench_tools.scene(HERE / "fsi1.toml", out, {
             "title": "Turek-Hron FSI3",
-            "run": {"end_time": args.end, "dt": dt, "output_dir": str(out), "write_interval": 1000},
+            "run": {"write_interval": 1000},
             "coupling": {"max_iterations": 50},
             "participants": {
-                "fluid": {"work_dir": f"{out}/fluid", "dt": dt,
-                          "generator_params": {"variant": "FSI3", "level": args.level}},
-                "solid": {"dt": dt, "materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
-                          "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}})
+                "fluid": {"generator_params": {"variant": "FSI3", "level": args.level}},
+                "solid": {"materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
+                          "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}},
+            end=args.end, dt=dt)
         loads = []
         try:
             runner.run(case, observers=[lambda r: loads.append(Loads(r, out / "loads.csv")) or loads[-1]])
@@ -107,7 +107,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
     t_from = t_end - args.analyse
     result, rows = {}, []
     for k in ("ux_mm", "uy_mm", "drag", "lift"):
-        s = stats(t, series[k], t_from)
+        s = periodic_stats(t, series[k], t_from)
         ref_mean, ref_amp, ref_f = REF[k]
         s["reference"] = {"mean": ref_mean, "amplitude": ref_amp, "frequency": ref_f}
         if s["frequency"] is not None:
@@ -120,9 +120,9 @@ def analyse(out: Path, args, failure: str | None) -> int:
                      "err_freq": s.get("err_frequency")})
     # is the analysed span periodic already? the same statistics over the span before it
     before = t < t_from
-    prev = stats(t[before], series["uy_mm"][before], t_from - args.analyse)
+    prev = periodic_stats(t[before], series["uy_mm"][before], t_from - args.analyse)
     runner.print_table(rows, ["quantity", "mean", "amplitude", "frequency", "ref", "err_amp", "err_freq"])
-    ncell = cells(out / "fluid")
+    ncell = bench_tools.fluid_cells(out / "fluid")
     print(f"level {args.level:g} ({ncell} cells), dt {args.dt:g}, {scheme} {accel}, t = {t_end:.3f} s of {args.end:g}: "
           f"{iters.mean():.2f} iterations per window (max {iters.max()}), wall {wall:.0f} s"
           + (f"; STOPPED: {failure}" if failure else ""))
@@ -140,12 +140,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
 
 def plot(series: dict, t_from: float, path: Path, title: str) -> None:
     """uy(A) and lift over the whole run, the analysed span shaded, the reference band dashed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    fig, axes = bench_tools.pyplot().subplots(2, 1, figsize=(9, 5.5), sharex=True)
     for ax, key, label in ((axes[0], "uy_mm", "uy(A) [mm]"), (axes[1], "lift", "lift [N/m]")):
         mean, amp, _ = REF[key]
         ax.plot(series["time"], series[key], lw=0.6)
@@ -155,9 +150,7 @@ def plot(series: dict, t_from: float, path: Path, title: str) -> None:
         ax.set_ylabel(label)
     axes[0].set_title(title + ": reference mean +- amplitude dashed, analysed span shaded")
     axes[1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    bench_tools.save_figure(fig, path, dpi=110)
 
 
 if __name__ == "__main__":

@@ -14,7 +14,7 @@ from fluid_openfoam.case_setup import FluidCase, write_case
 from fluid_openfoam.foam_dict import Raw
 from fluid_openfoam.participant import ADAPTER_LIB
 
-from . import fluid_mesh
+from . import mesh
 from . import geometry as g
 
 ROLES = {"inlet": "inlet", "outlet": "outlet", "walls": "wall", "cylinder": "wall",
@@ -50,7 +50,7 @@ def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: 
                      inlet_bc=bc, ddt=ddt, motion=motion, n_procs=n_procs,
                      monitor_patches=("cylinder",), **opts)
 
-    def mesh(d: Path) -> None:
-        fluid_mesh.write_mesh(d, level)
+    def write_mesh(d: Path) -> None:
+        mesh.write_mesh(d, level)
         write_vector_samples(d, "inlet", "U", RAMP_TIMES, inlet_velocity(U))
-    return write_case(case, Path(work_dir), mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)
+    return write_case(case, Path(work_dir), write_mesh, "unix:/tmp/unset.sock", ADAPTER_LIB)

@@ -1,4 +1,4 @@
-"""Fit of the lumped model L dQ/dt + R Q = dp (params.py, ``dp_seed_rc``) to a bench run.
+"""Fit of the lumped model L dQ/dt + R Q = dp (params.py, ``dp_three_lobe_fitted``) to a bench run.
 
     python -m cases.valve_3d.calibrate build/bench/valve3d.json
 

@@ -30,8 +30,9 @@ Reductions (stated, not hidden):
   z_a(theta) = h_c (theta / 60 deg)^2 from the base (theta = 0, z = 0) to the commissure
   (theta = 60 deg, z = h_c); the free edge lies in the contact plane at z = h_c; a small
   central hole rho < 0.05 r is left open (degenerate cells at the axis avoided);
-- driving pressures (``PRESSURES``): ``seed`` (dp_seed) and ``seed_rc`` (dp_seed_rc, the
-  bench's default) below; the older ``sine``: the seed's Fig. 6 curves are not tabulated, so the
+- driving pressures (``PRESSURES``, the bench's ``--pressure``): ``three_lobe``
+  (dp_three_lobe) and ``three_lobe_fitted`` (dp_three_lobe_fitted, the bench's default) below;
+  the older ``sine`` (dp_sine): the seed's Fig. 6 curves are not tabulated, so the
   transvalvular difference p_lv - p_ao = DP sin(2 pi t / T_SYS) over one systole
   T_SYS = 0.3 s (opening half, then reversal that closes the valve), applied as an inlet
   traction with the outlet at p_ao = 0 (only the difference drives an incompressible flow);
@@ -62,8 +63,8 @@ TAG_INLET, TAG_OUTLET, TAG_WALL, TAG_SYM, TAG_CONTACT = 1, 2, 3, 4, 5
 TAG_CLAMP, TAG_LSYM = 1, 2
 
 
-def dp(t: float) -> float:
-    """p_lv - p_ao [Pa] (see module docstring)."""
+def dp_sine(t: float) -> float:
+    """p_lv - p_ao [Pa], the sine curve (see module docstring)."""
     return DP * np.sin(2 * np.pi * t / T_SYS)
 
 
@@ -102,7 +103,7 @@ def bulge_volume(n: int = 64) -> float:
     return float(total)
 
 
-# The seed's pressure curves (Fig. 6) are plotted, not tabulated. ``dp_seed`` is a smooth
+# The seed's pressure curves (Fig. 6) are plotted, not tabulated. ``dp_three_lobe`` is a smooth
 # stand-in built from what the text states (section 4): peak flow (V = 0.3 m/s, Re 900) at
 # t = 0.065 s, complete opening at 0.0875 s, onset of flow reversal tau ~ 0.12 s after the peak
 # flow (t ~ 0.185 s), then a reversed gradient that closes the valve quickly with a little
@@ -113,7 +114,7 @@ def bulge_volume(n: int = 64) -> float:
 #   T_PEAK < t < T_REV:  -DP_DEC sin(pi (t - T_PEAK) / (T_REV - T_PEAK))  (deceleration)
 #   T_REV < t < T_SYS:   -DP_CLOSE (1 - cos(pi (t - T_REV) / (T_SYS - T_REV))) / 2  (closing)
 # DP_DEC = DP_ACC T_PEAK / (T_REV - T_PEAK) (equal impulses). DP_ACC = 500 Pa is scaled from
-# the sine run (flow per unit pressure impulse ~6.6 ml/s per Pa s at the seed level) so that the
+# the sine run (flow per unit pressure impulse ~6.6 ml/s per Pa s at the paper_size level) so that the
 # peak flow is about V = 0.3 m/s over the valve area. DP_CLOSE = 400 Pa (about 3 mmHg) is a
 # choice, not a seed value. Only the difference p_lv - p_ao is applied: with a rigid root and
 # incompressible fluid and leaflet a uniform pressure level changes nothing.
@@ -124,7 +125,7 @@ DP_DEC = DP_ACC * T_PEAK / (T_REV - T_PEAK)
 DP_CLOSE = 400.0
 
 
-def dp_seed(t: float, dp_close: float = DP_CLOSE) -> float:
+def dp_three_lobe(t: float, dp_close: float = DP_CLOSE) -> float:
     """p_lv - p_ao [Pa], the stand-in for the seed's Fig. 6 curves (see above); ``dp_close``
     is the closing ramp's end value (the bench's ``--dp-close``; it acts only after T_REV)."""
     if t <= T_PEAK:
@@ -135,7 +136,7 @@ def dp_seed(t: float, dp_close: float = DP_CLOSE) -> float:
     return -dp_close * 0.5 * (1.0 - np.cos(np.pi * s))
 
 
-# Recalibration for the valve's resistance (``dp_seed_rc``). The run with dp_seed reverses its
+# Recalibration for the valve's resistance (``dp_three_lobe_fitted``). The run with dp_three_lobe reverses its
 # flow at 0.138 s, not near T_REV: the valve resists the flow, so less than the decelerating
 # impulse is needed to stop it. Lumped model of the 1/6 valve and its conduits (full-valve flow
 # Q [m^3/s]): L dQ/dt + R Q = dp(t), Q(0) = 0, i.e. Q(t) = (1/L) int_0^t exp(-k (t - s)) dp(s) ds
@@ -145,10 +146,10 @@ def dp_seed(t: float, dp_close: float = DP_CLOSE) -> float:
 #               / int_T_PEAK^T_REV exp(-k (T_REV - s)) sin(pi (s - T_PEAK) / (T_REV - T_PEAK)) ds
 # (k = 0 gives back DP_DEC, the equal impulses). L and R are not chosen: they are the least
 # squares fit of dp_n = L (Q_n - Q_{n-1}) / dt + R Q_n over the steps up to the first flow
-# reversal of the default dp_seed run (sinus root, 2 x 2 points per face, seed level),
+# reversal of the default dp_three_lobe run (sinus root, 2 x 2 points per face, paper_size level),
 # computed by ``python -m cases.valve_3d.calibrate build/bench/<that run>.json``.
-# The accelerating lobe and the closing ramp are those of dp_seed.
-# Fitted to the default dp_seed run with the sinus root (45 steps up to the reversal at
+# The accelerating lobe and the closing ramp are those of dp_three_lobe.
+# Fitted to the default dp_three_lobe run with the sinus root (45 steps up to the reversal at
 # t = 0.135 s; rms residual 33 Pa): L = 1.422e5 Pa s^2/m^3, R = 1.057e6 Pa s/m^3, so
 # DP_DEC_RC = 134.4 Pa (DP_DEC = 270.8 Pa).
 L_FIT = 1.42198507e5
@@ -166,11 +167,11 @@ def dp_dec_for_reversal(L: float, R: float, n: int = 64) -> float:
     return DP_ACC * lobe(0.0, T_PEAK) / lobe(T_PEAK, T_REV)
 
 
-def dp_seed_rc(t: float, dp_close: float = DP_CLOSE) -> float:
-    """dp_seed with the decelerating lobe recalibrated for the valve's resistance (above)."""
+def dp_three_lobe_fitted(t: float, dp_close: float = DP_CLOSE) -> float:
+    """dp_three_lobe with the decelerating lobe recalibrated for the valve's resistance (above)."""
     if T_PEAK < t <= T_REV:
         return -dp_dec_for_reversal(L_FIT, R_FIT) * np.sin(np.pi * (t - T_PEAK) / (T_REV - T_PEAK))
-    return dp_seed(t, dp_close)
+    return dp_three_lobe(t, dp_close)
 
 
 def lumped_flow(dp_fun, L: float, R: float, t_end: float, n: int = 4000):
@@ -183,17 +184,17 @@ def lumped_flow(dp_fun, L: float, R: float, t_end: float, n: int = 4000):
     return t, q
 
 
-PRESSURES = {"sine": dp, "seed": dp_seed, "seed_rc": dp_seed_rc}
+PRESSURES = {"sine": dp_sine, "three_lobe": dp_three_lobe, "three_lobe_fitted": dp_three_lobe_fitted}
 PRESSURE_TEXT = {
     "sine": "p_lv - p_ao = 300 Pa sin(2 pi t / 0.3 s) (params.py)",
-    "seed": "p_lv - p_ao = dp_seed(t): accelerating / decelerating / closing lobes built from the "
-            "seed's stated times (params.py), not digitised from its Fig. 6",
-    "seed_rc": "dp_seed with its decelerating lobe recalibrated for the valve's resistance: "
-               "lumped L dQ/dt + R Q = dp fitted to the dp_seed run, Q(T_REV) = 0 (params.py)",
+    "three_lobe": "p_lv - p_ao = dp_three_lobe(t): accelerating / decelerating / closing lobes built from "
+                  "the seed's stated times (params.py), not digitised from its Fig. 6",
+    "three_lobe_fitted": "dp_three_lobe with its decelerating lobe recalibrated for the valve's resistance: "
+                         "lumped L dQ/dt + R Q = dp fitted to the dp_three_lobe run, Q(T_REV) = 0 (params.py)",
 }
 
 LEVELS = {
     # name: (fluid h near valve, far; leaflet cells radial, circumferential, through thickness)
-    "seed": (0.0017, 0.0035, 8, 9, 1),
+    "paper_size": (0.0017, 0.0035, 8, 9, 1),     # about the seed's 20k fluid dofs
     "fine": (0.0013, 0.0030, 10, 12, 1),
 }

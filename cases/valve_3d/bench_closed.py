@@ -16,11 +16,11 @@ against the fluid mesh size), and the second part is what a denser set of contro
 This is the 3-D counterpart of the 2-D closed-valve study (cases/valve_2d/bench.py,
 ``closed_valve_leakage``).
 
-Two measurements, both on the seed-level sinus mesh of the bench:
+Two measurements, both on the paper_size sinus mesh of the bench:
 - Stokes (rho_f = 0), dp = -400 Pa, per density and fluid pair: the backflow as a fraction of
   the Stokes backflow through the same wedge without a leaflet (``open_wedge_backflow``), and
   its split into the part through the leaflet (int v_f . n over the ventricular face, 3 x 3 Gauss
-  points per face, as bench.Leakage), the part through the hole (HoleFlux) and what the two
+  points per face, as sampling.Leakage), the part through the hole (HoleFlux) and what the two
   surface integrals leave unaccounted. Stokes is linear, so these
   fractions do not depend on dp.
 - Navier-Stokes (rho_f = 1000) under the held dp = -400 Pa (the bench's end-systolic value),
@@ -40,12 +40,14 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from cases import runner
 from solid_fenicsx.valve.coupling import ComponentDofs, PointLocator, evaluation_matrix
 
 from . import params as P
-from .bench import OUT, Leakage, build
+from .model import build
+from .sampling import Leakage
 
-DP_HELD = -P.DP_CLOSE   # p_lv - p_ao in early diastole (params.dp_seed's end-systolic value)
+DP_HELD = -P.DP_CLOSE   # p_lv - p_ao in early diastole (the three-lobe curves' end-systolic value)
 
 
 class HoleFlux:
@@ -78,7 +80,7 @@ class HoleFlux:
 
 def _split(fluid, leak, hole):
     """Backflow (full valve, m^3/s, positive towards the ventricle), the part of it through the
-    leaflet (bench.Leakage), the part through the central hole (HoleFlux), and what the two
+    leaflet (sampling.Leakage), the part through the central hole (HoleFlux), and what the two
     leave: backflow - leaflet - hole, the error of the two surface quadratures and of the
     velocity's mass balance (a Taylor-Hood velocity is only weakly divergence-free)."""
     back = -fluid.flux(P.TAG_OUTLET) * 6
@@ -106,7 +108,7 @@ def open_wedge_backflow(fluid, dp: float) -> float:
     return q
 
 
-def stokes_study(per_side_list, pairs, level="seed", root="sinus"):
+def stokes_study(per_side_list, pairs, level="paper_size", root="sinus"):
     rows, q_open = [], {}
     for pair in pairs:
         for m in per_side_list:
@@ -139,7 +141,7 @@ def stokes_study(per_side_list, pairs, level="seed", root="sinus"):
     return rows
 
 
-def navier_stokes_held(per_side: int, pair="taylor_hood", level="seed", root="sinus",
+def navier_stokes_held(per_side: int, pair="taylor_hood", level="paper_size", root="sinus",
                        max_steps: int = 80, tol: float = 1e-3, dt_max: float = 0.012):
     """Backflow through the held shut valve under dp = DP_HELD, Navier-Stokes, to the steady
     state. From rest with the bench's dt = 3 ms, then the step doubles up to dt_max (the steady
@@ -187,14 +189,13 @@ def main(argv=None):
                     help="densities of the Navier-Stokes runs (none: skip them)")
     ap.add_argument("--ns-pairs", nargs="*", default=["taylor_hood", "crouzeix_raviart"])
     args = ap.parse_args(argv)
-    res = dict(case="1/6 valve (seed level, sinus root) held shut in its stress-free closed shape",
+    res = dict(case="1/6 valve (paper_size level, sinus root) held shut in its stress-free closed shape",
                dp=DP_HELD, hole_area_m2=6 * 0.5 * P.THETA_C * (P.RHO0 * P.R) ** 2,
                valve_area_m2=np.pi * P.R**2,
                stokes=stokes_study(args.per_side, args.pairs),
                navier_stokes=[navier_stokes_held(m, pair) for pair in args.ns_pairs
                               for m in args.ns_per_side])
-    OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "valve3d_closed.json").write_text(json.dumps(res, indent=1))
+    runner.write_json("valve3d_closed", res)
     print(json.dumps({k: v for k, v in res.items() if k != "navier_stokes"}, indent=1))
 
 

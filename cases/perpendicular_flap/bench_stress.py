@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
 from coupler.schemes.base import CouplingError
 
 HERE = Path(__file__).resolve().parent
@@ -30,14 +30,13 @@ QUALITY = {"min_volume_ratio": 0.05, "max_non_orthogonality": 85.0}
 
 
 def run_one(rho: float, name: str, end: float) -> dict:
-    out = f"build/runs/stress_flap_rho{rho:g}_{name}"
+    out = bench_tools.RUNS / f"stress_flap_rho{rho:g}_{name}"
     # write every accepted window: a solver stopped by the mesh guard keeps the last good one
-    over = {"run": {"end_time": end, "output_dir": out, "record": [], "write_interval": 1},
+    over = {"run": {"record": [], "write_interval": 1},
             "coupling": SCHEMES[name],
-            "participants": {"fluid": {"work_dir": f"{out}/fluid",
-                                       "generator_params": {"mesh_quality": QUALITY}},
+            "participants": {"fluid": {"generator_params": {"mesh_quality": QUALITY}},
                              "solid": {"materials": {"1": {"rho": rho}}}}}
-    case = runner.load(HERE / "case.toml", over)
+    case = bench_tools.scene(HERE / "case.toml", out, over, end=end)
     row = {"rho_s": rho, "coupling": name, "windows": case.run.windows}
     try:
         res = runner.run(case)
@@ -46,12 +45,12 @@ def run_one(rho: float, name: str, end: float) -> dict:
         lines = [ln for ln in str(exc).splitlines() if ln.strip()]
         row.update(status="diverged", reason=lines[0][:300],
                    detail=[ln for ln in lines if "FOAM FATAL" in ln or "guard" in ln or "inverted" in ln][:3])
-    tip = runner.read_csv(Path(out) / "watch_tip.csv") if (Path(out) / "watch_tip.csv").stat().st_size > 30 else None
+    tip = runner.read_csv(out / "watch_tip.csv") if (out / "watch_tip.csv").stat().st_size > 30 else None
     if tip is not None and len(tip["time"]):
         row["windows_done"] = int(len(tip["time"]))
         row["final_tip_dx"] = float(tip["tip_x"][-1])
         row["max_abs_tip_dx"] = float(np.max(np.abs(tip["tip_x"])))
-    written = sorted(float(p.name) for p in (Path(out) / "fluid").iterdir()
+    written = sorted(float(p.name) for p in (out / "fluid").iterdir()
                      if p.is_dir() and p.name.replace(".", "").isdigit() and p.name != "0")
     row["last_fluid_time_on_disk"] = written[-1] if written else None
     return row

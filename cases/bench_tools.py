@@ -1,0 +1,65 @@
+"""What the case scripts share besides :mod:`cases.runner` (which loads and runs a case file and
+writes the JSON / CSV tables): the build paths, a scene (a case file with its run moved to its
+own directory and overrides), the fluid's cell count, and figures written the same way."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from cases import runner
+from coupler import config as cfg
+
+ROOT = runner.ROOT
+BENCH = runner.BENCH                  # build/bench: what a bench reports (JSON, CSV, PNG)
+RUNS = Path("build") / "runs"         # one directory per run, relative to the repository root
+
+
+def scene(case_file: Path, out: str | Path, *overrides: dict, end: float | None = None,
+          dt: float | None = None):
+    """The validated case file ``case_file`` with its run written to ``out`` (the fluid's case
+    to ``out/fluid``), its end time and window size ``dt`` replaced when given (in every table
+    of the file that states a dt), and then each of ``overrides`` merged in turn
+    (:func:`cases.runner.merge`: a None deletes a key, a :class:`cases.runner.Replace` table
+    replaces the file's)."""
+    raw = tomllib.loads(Path(case_file).read_text())
+    run = {"output_dir": str(out)}
+    if end is not None:
+        run["end_time"] = end
+    if dt is not None:
+        run["dt"] = dt
+    tables = raw.get("participants", {})
+    base = {"run": run, "participants": {"fluid": {"work_dir": f"{out}/fluid"}} if "fluid" in tables else {}}
+    for name, table in tables.items():
+        if dt is not None and "dt" in table:
+            base["participants"].setdefault(name, {})["dt"] = dt
+    for over in (base, *overrides):
+        raw = runner.merge(raw, over)
+    return cfg.validate(raw, Path(case_file))
+
+
+def fluid_cells(case_dir: Path) -> int:
+    """Cells of an OpenFOAM case's mesh, from the header of constant/polyMesh/owner (-1: none)."""
+    head = (Path(case_dir) / "constant" / "polyMesh" / "owner").read_text()[:2000]
+    m = re.search(r"nCells:\s*(\d+)", head)
+    return int(m.group(1)) if m else -1
+
+
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (benches run without a display)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def save_figure(fig, path: Path, dpi: int = 120) -> Path:
+    """Lay out, write and close ``fig``."""
+    fig.tight_layout()
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return Path(path)

@@ -39,6 +39,20 @@ def scene(case_file: Path, out: str | Path, *overrides: dict, end: float | None 
     return cfg.validate(raw, Path(case_file))
 
 
+class Keep:
+    """An observer factory for :func:`cases.runner.run` that keeps the observer it made:
+    ``Keep(cls, *args, **kw)`` makes ``cls(run, *args, **kw)``. For a run that may stop with an
+    exception (then run() returns nothing), so that what it observed can still be read."""
+
+    def __init__(self, cls, *args, **kw):
+        self.cls, self.args, self.kw = cls, args, kw
+        self.observer = None
+
+    def __call__(self, run):
+        self.observer = self.cls(run, *self.args, **self.kw)
+        return self.observer
+
+
 def fluid_cells(case_dir: Path) -> int:
     """Cells of an OpenFOAM case's mesh, from the header of constant/polyMesh/owner (-1: none)."""
     head = (Path(case_dir) / "constant" / "polyMesh" / "owner").read_text()[:2000]

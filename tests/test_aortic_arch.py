@@ -167,6 +167,7 @@ def test_coupled_smoke_lame_displacement(tmp_path):
     from fluid_openfoam.participant import ADAPTER_LIB
     from cases import runner
     from cases.aortic_arch import plan
+    from coupler.observers import Observer
 
     if not ADAPTER_LIB.exists():
         pytest.skip("adapter not built: run make setup")
@@ -175,18 +176,16 @@ def test_coupled_smoke_lame_displacement(tmp_path):
     case = plan.load_case("smoke", 1350.0, "1layer", "iqn-ils", "coarse", dt, 2 * dt, extra={
         "run": {"output_dir": str(tmp_path), "history": False},
         "participants": {"fluid": {"work_dir": str(tmp_path / "fluid")}}})
-    cap = []
-
-    class Cap:
+    class Cap(Observer):
         def __init__(self, run):
             self.run, self.F, self.u = run, None, None
 
-        def window(self, scheme, window):
+        def window_accepted(self, scheme, window, record):
             self.F = scheme.data["Force"].value.copy()
             self.u = scheme.data["Displacement"].value.copy()
 
-    res = runner.run(case, observers=[lambda r: cap.append(Cap(r)) or cap[-1]])
-    c = cap[0]
+    res = runner.run(case, observers=[Cap])
+    c = res.observers[0]
     fpts = c.run.meshes["fluid"][c.run.participants["fluid"].writes["Force"]].points
     spts = c.run.meshes["solid"]["solid_wet"].points
     band = lambda x: (x[:, 0] < 0.03) & (x[:, 2] > 0.015) & (x[:, 2] < 0.025)

@@ -9,21 +9,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cases import runner
+from cases import bench_tools, runner
+from coupler.observers import Observer
 from fluid_openfoam.participant import ADAPTER_LIB
 
 pytestmark = pytest.mark.skipif(not ADAPTER_LIB.exists(), reason="adapter not built: run make setup")
 ROOT = runner.ROOT
 
 
-class Capture:
+class Capture(Observer):
     """Every window: the fluid's total force and the total of what the solid receives."""
 
     def __init__(self, run):
         self.run = run
         self.fluid_total, self.solid_total, self.disp, self.gross = [], [], [], []
 
-    def window(self, scheme, window):
+    def window_accepted(self, scheme, window, record):
         d = scheme.data["Force"]
         self.fluid_total.append(d.value.sum(axis=0))
         self.gross.append(np.abs(d.value).sum(axis=0))
@@ -34,11 +35,9 @@ class Capture:
 def _run(case_file: str, tmp: Path, windows: int, overrides: dict | None = None):
     path = ROOT / case_file
     dt = runner.load(path).run.dt
-    over = runner.merge({"run": {"end_time": windows * dt, "output_dir": str(tmp), "history": False},
-                         "participants": {"fluid": {"work_dir": str(tmp / "fluid")}}}, overrides or {})
-    cap = []
-    res = runner.run(runner.load(path, over), observers=[lambda r: cap.append(Capture(r)) or cap[-1]])
-    return res, cap[0]
+    case = bench_tools.scene(path, tmp, {"run": {"history": False}}, overrides or {}, end=windows * dt)
+    res = runner.run(case, observers=[Capture])
+    return res, res.observers[0]
 
 
 def test_flap_force_balance_and_tip_regression(tmp_path):

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases import runner
+from cases import bench_tools, runner
 from solid_fenicsx.materials import layer_moduli
 
 from . import compare, figures, fluid_case, plan
@@ -41,17 +41,18 @@ def run_case(name, Re, wall, coupling, resolution, dt, end, average: float = 0.2
     """One run of the plan and its series; a run that stops (a diverging loose coupling ends in
     a fluid crash) is recorded with its error and the windows it finished."""
     case = plan.load_case(name, Re, wall, coupling, resolution, dt, end, pulsatile=bool(sample_times))
-    obs: list[ArchObserver] = []
+    keep = bench_tools.Keep(ArchObserver, end, average, sample_times)
     t0 = time.perf_counter()
     status, err = "ok", ""
     try:
-        res = runner.run(case, observers=[lambda r: obs.append(ArchObserver(r, end, average, sample_times)) or obs[-1]])
+        res = runner.run(case, observers=[keep])
         iters, wall_s, loop_s, split = res.iterations, res.wall_s, res.loop_s, res.times
     except Exception as exc:
         status, err = "diverged", f"{type(exc).__name__}: {str(exc).splitlines()[0][:200]}"
-        iters, wall_s, loop_s, split = [r[1] for r in obs[0].rows] if obs else [], time.perf_counter() - t0, None, {}
+        o = keep.observer
+        iters, wall_s, loop_s, split = [r[1] for r in o.rows] if o else [], time.perf_counter() - t0, None, {}
         traceback.print_exc(limit=1)
-    o = obs[0] if obs else None
+    o = keep.observer
     rows = np.array(o.rows) if o and o.rows else np.zeros((0, 5))
     out = {"name": name, "Re": Re, "wall": wall, "coupling": coupling, "resolution": resolution, "dt": dt,
            "end": end, "status": status, "error": err, "windows": len(rows),

@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from coupler.observers import Observer
+
 from . import post
 from .plan import ARCH
 
@@ -48,7 +50,7 @@ def interpolate_snapshot(a: dict, b: dict, t: float) -> dict:
     return dict(snap, t=float(t), bracket=[float(a["t"]), float(b["t"])], p_asc_bracket=[a["p_asc"], b["p_asc"]])
 
 
-class ArchObserver:
+class ArchObserver(Observer):
     """Per window: iterations, the largest wall displacement, the ring-mean radial
     displacement of the mid ascending aorta (z in [0.015, 0.025]: dilation, no bending part),
     the mean wall pressure of the ascending segment (sum of F . e_r over its wall faces /
@@ -75,13 +77,13 @@ class ArchObserver:
         self.snaps: list[dict] = []
         self.sampler = None
 
-    def window(self, scheme, window):
+    def window_accepted(self, scheme, window, record):
         F = scheme.data["Force"].value
         u = scheme.data["Displacement"].value
         p_asc = float((F[self.asc] * self.er[self.asc]).sum() / (2 * math.pi * ARCH.R * ARCH.L_a))
         umax = float(np.linalg.norm(u, axis=1).max())
         ur = float((u[self.band] * self.er_s).sum(axis=1).mean())
-        self.rows.append((window.t_end, scheme.iterations[-1] if scheme.iterations else 1, umax, p_asc, ur))
+        self.rows.append((window.t_end, record.iterations, umax, p_asc, ur))
         self._sample_instants(window, p_asc)
         if not self.sample_times and window.t_end > self.t_avg + 1e-12:
             s = self._stress()

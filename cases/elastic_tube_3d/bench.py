@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import bench_tools, runner
+from coupler.observers import Observer
 
 HERE = Path(__file__).resolve().parent
 E, NU, H, R, RHO_F = 3e5, 0.3, 0.001, 0.005, 1000.0
@@ -32,7 +33,7 @@ UR_STATIC = 0.1208e-3
 STATIONS = np.linspace(0.01, 0.04, 7)
 
 
-class RadialWall:
+class RadialWall(Observer):
     """Circumferential mean of u_r on the inner wall at axial stations, every window."""
 
     def __init__(self, run):
@@ -44,7 +45,7 @@ class RadialWall:
         self.rings = {s: np.abs(z - zs[np.argmin(np.abs(zs - s))]) < 1e-9 for s in list(STATIONS) + [0.025]}
         self.t, self.ur = [], []
 
-    def window(self, scheme, window):
+    def window_accepted(self, scheme, window, record):
         u = scheme.data["Displacement"].value
         ur = (u[:, :2] * self.er).sum(axis=1)
         self.t.append(window.t_end)
@@ -74,9 +75,8 @@ def run_one(acc: str, level: float, dt: float, windows: int) -> dict:
     case = bench_tools.scene(HERE / "tube.toml", out, {
         "coupling": {"acceleration": runner.Replace(accel)},
         "participants": {"fluid": {"generator_params": {"level": level}}}}, end=windows * dt, dt=dt)
-    obs = []
-    res = runner.run(case, observers=[lambda r: obs.append(RadialWall(r)) or obs[-1]])
-    w = obs[0]
+    res = runner.run(case, observers=[RadialWall])
+    w = res.observers[0]
     t = np.array(w.t)
     mid = np.array([r[0.025] for r in w.ur])
     k = int(np.argmax(mid))

@@ -25,9 +25,8 @@ def run_level(level: float, end: float, dt: float) -> dict:
     out = bench_tools.RUNS / f"fsi1_level{level:g}"
     case = bench_tools.scene(HERE / "fsi1.toml", out, {"participants": {"fluid": {"generator_params": {"level": level}}}},
                              end=end, dt=dt)
-    loads = []
-    res = runner.run(case, observers=[lambda r: loads.append(Loads(r)) or loads[-1]])
-    t, drag, lift = np.array(loads[0].rows).T
+    res = runner.run(case, observers=[Loads])
+    t, drag, lift = np.array(res.observers[0].rows).T
     a = runner.read_csv(out / "watch_A.csv")
     ux, uy = a["A_x"] * 1e3, a["A_y"] * 1e3
     last = t > t[-1] - 1.0

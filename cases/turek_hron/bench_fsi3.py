@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from functools import partial
 from pathlib import Path
 
 import h5py
@@ -56,15 +57,11 @@ def main(argv=None) -> int:
                 "solid": {"materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
                           "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}},
             end=args.end, dt=dt)
-        loads = []
-        try:
-            runner.run(case, observers=[lambda r: loads.append(Loads(r, out / "loads.csv")) or loads[-1]])
+        try:                              # Loads writes loads.csv also when the run stops
+            runner.run(case, observers=[partial(Loads, path=out / "loads.csv")])
         except Exception as err:          # keep and analyse what was computed up to the stop
             failure = f"{type(err).__name__}: {err}"
             print(f"the run stopped: {failure}", file=sys.stderr)
-        finally:
-            if loads:
-                loads[0].flush()
     return analyse(out, args, failure)
 
 

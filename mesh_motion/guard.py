@@ -14,7 +14,6 @@ on disk (the coupler writes a window only after it was accepted).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 
 from .settings import Quality
@@ -29,14 +28,6 @@ class MeshQualityError(RuntimeError):
         super().__init__(message)
         self.window = window
         self.row = row
-
-
-@dataclass
-class Row:
-    values: dict
-
-    def __getitem__(self, k):
-        return self.values[k]
 
 
 _INT = {"timeIndex", "vrProc", "vrCell", "detProc", "detCell", "noProc", "noCell", "skProc",
@@ -116,7 +107,6 @@ class MeshQualityGuard:
         self.quality = quality
         self._offset = 0
         self._header: list[str] | None = None
-        self.history: list[dict] = []
 
     def _new_rows(self) -> list[dict]:
         if not self.path.exists():
@@ -135,7 +125,7 @@ class MeshQualityGuard:
         return parse_lines([ln for ln in lines if not ln.startswith("time ")], self._header)
 
     def check(self, window: int) -> dict | None:
-        rows = [r for r in self._new_rows() if r["event"] == "motion"] or []
+        rows = [r for r in self._new_rows() if r["event"] == "motion"]
         if not rows:
             return None
         # every motion of the window must be acceptable, report on the worst (first bad) one
@@ -145,6 +135,4 @@ class MeshQualityGuard:
                 raise MeshQualityError(
                     f"mesh quality guard: window {window} (t = {row['time']:g}): " + "; ".join(bad)
                     + f"; worst cell: {_culprit(row, self.quality)}", window, row)
-        m = {"window": window, **metrics(rows[-1])}
-        self.history.append(m)
-        return m
+        return {"window": window, **metrics(rows[-1])}

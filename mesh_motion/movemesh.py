@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import shutil
 import subprocess
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,7 +20,7 @@ from fluid_openfoam.case_setup import foam_env
 from fluid_openfoam.foam_dict import Raw, write_dict
 
 from .guard import breaches, read_quality
-from .settings import MOTION_LIB, Quality, linear_solver
+from .settings import MOTION_LIB, Quality, linear_solver, quality_function
 
 
 @dataclass(frozen=True)
@@ -38,17 +39,16 @@ def _vec(v) -> Raw:
     return Raw("(%r %r %r)" % tuple(float(x) for x in v))
 
 
-def write_system(d: Path, motion: dict, quality: Quality, bending: Bending,
-                 tolerance: float = 1e-10, min_iter: int | None = None, abort: bool = True,
-                 write_every: int = 1000000) -> None:
-    ls = linear_solver(tolerance) if min_iter is None else linear_solver(tolerance, min_iter)
+def write_system(d: Path, motion: dict, quality: Quality, bending: Bending) -> None:
+    """controlDict (one moveMesh step per unit of time, no time directory written, the
+    aborting fsiMeshQuality function object), fvSchemes, fvSolution and dynamicMeshDict."""
+    ls = linear_solver()
     write_dict(d / "system" / "controlDict", {
         "application": "moveMesh", "libs": [str(MOTION_LIB)], "startFrom": "startTime", "startTime": 0, "stopAt": "endTime",
         "endTime": float(bending.n_steps), "deltaT": 1.0, "writeControl": "timeStep",
-        "writeInterval": int(write_every), "writeFormat": "ascii", "writePrecision": 17,
+        "writeInterval": 1000000, "writeFormat": "ascii", "writePrecision": 17,
         "timeFormat": "general", "timePrecision": 8, "runTimeModifiable": False,
-        "functions": {"meshQuality": {"type": "fsiMeshQuality", "libs": [str(MOTION_LIB)],
-                                      **quality.foam_entries(), "abort": abort}},
+        "functions": {"meshQuality": quality_function(quality, abort=True)},
     })
     write_dict(d / "system" / "fvSchemes", {
         "ddtSchemes": {"default": "Euler"}, "gradSchemes": {"default": Raw("Gauss linear")},
@@ -95,17 +95,15 @@ class PushResult:
 
 
 def push(mesh_dir: Path, work: Path, boundary: dict[str, str], motion: dict, quality: Quality,
-         bending: Bending, tolerance: float = 1e-10, min_iter: int | None = None,
-         write_every: int = 1000000) -> PushResult:
+         bending: Bending) -> PushResult:
     """Copy the mesh (``mesh_dir/constant/polyMesh``) into ``work``, push the wall step by step
     with moveMesh and return how far it got."""
-    import time
     work = Path(work)
     if work.exists():
         shutil.rmtree(work)
     (work / "constant").mkdir(parents=True)
     shutil.copytree(Path(mesh_dir) / "constant" / "polyMesh", work / "constant" / "polyMesh")
-    write_system(work, motion, quality, bending, tolerance, min_iter, write_every=write_every)
+    write_system(work, motion, quality, bending)
     write_point_displacement(work, boundary, bending)
     t0 = time.perf_counter()
     with open(work / "log.moveMesh", "w") as fh:

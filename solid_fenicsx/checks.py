@@ -21,8 +21,6 @@ from pathlib import Path
 
 from mpi4py import MPI
 
-import numpy as np
-
 from . import benchmarks as bm
 from .lame import lame_layers
 from .materials import layer_moduli_report
@@ -32,11 +30,7 @@ OUT = ROOT / "build" / "checks" / "solid.json"
 
 
 def _cost_pair(comm) -> dict:
-    out = {}
-    for kind in ("flap", "tube"):
-        r = bm.cost(kind, comm=comm)
-        out[kind] = r
-    return out
+    return {kind: bm.cost(kind, comm=comm) for kind in ("flap", "tube")}
 
 
 def _np2_costs() -> dict:
@@ -49,92 +43,73 @@ def _np2_costs() -> dict:
     return json.loads(tmp.read_text())
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m solid_fenicsx.checks")
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--cost-only", default=None)
-    ap.add_argument("--no-np2", action="store_true")
-    args = ap.parse_args(argv)
-    comm = MPI.COMM_WORLD
-    if args.cost_only:
-        res = _cost_pair(comm)
-        if comm.rank == 0:
-            Path(args.cost_only).write_text(json.dumps(res, indent=1))
-        return 0
-    if comm.size > 1:
-        print("run the checks serially; they start their own 2-rank part")
-        return 2
-
-    t_all = time.perf_counter()
-    res: dict = {}
-    timing: dict = {}
-    # -- layer moduli (seed 001, Eqs. 33-35) -------------------------------------------------
-    lm = layer_moduli_report()
-    res["layer_moduli"] = lm
-    # -- Lame ----------------------------------------------------------------------------------
-    t0 = time.perf_counter()
+def _lame(args) -> dict:
+    """Layered Lame cylinder: the analytic two-layer check values, P2 convergence studies of the
+    two-layer case and seed 001's three-layer wall, and the 3-D tube under inner pressure."""
     c2 = {k: v for k, v in bm.TWO_LAYER.items() if k != "ref"}
     an = lame_layers(c2["radii"], c2["E"], c2["nu"], c2["p"])
     ref = bm.TWO_LAYER["ref"]
-    res["lame_analytic_check"] = {
+    out = {"lame_analytic_check": {
         "p_interface": float(an.interface_pressures[0]), "p_interface_ref": ref["p_interface"],
         "sigma_theta_a": float(an.sigma_theta(c2["radii"][0])), "sigma_theta_a_ref": ref["sigma_theta_a"],
-        "u_a": float(an.u_r(c2["radii"][0])), "u_a_ref": ref["u_a"]}
+        "u_a": float(an.u_r(c2["radii"][0])), "u_a_ref": ref["u_a"]}}
     ns = (1, 2, 4) if args.quick else (2, 4, 8)
     studies = {"two_layer": bm.lame_study(c2, ns), "seed_three_layer_r010": bm.lame_study(bm.seed_three_layer(0.010), ns)}
-    res["lame"] = studies
-    res["lame_err"] = max(s["err"] for s in studies.values())
-    res["lame_order"] = min(s["order"] for s in studies.values())
+    out["lame"] = studies
+    out["lame_err"] = max(s["err"] for s in studies.values())
+    out["lame_order"] = min(s["order"] for s in studies.values())
     ts = bm.tube_static()
-    res["tube_static_ur_mm"], res["tube_static_err"] = ts["ur_mm"], ts["rel_err"]
-    res["tube_static"] = ts
-    timing["lame"] = time.perf_counter() - t0
-    # -- CSM1 ----------------------------------------------------------------------------------
-    t0 = time.perf_counter()
+    out["tube_static_ur_mm"], out["tube_static_err"] = ts["ur_mm"], ts["rel_err"]
+    out["tube_static"] = ts
+    return out
+
+
+def _csm1(args) -> dict:
     c1 = bm.csm1(*((20, 2) if args.quick else (40, 4)))
-    res["csm1"] = c1
-    res["csm1_ux_mm"], res["csm1_uy_mm"] = c1["ux_mm"], c1["uy_mm"]
-    timing["csm1"] = time.perf_counter() - t0
-    # -- CSM3 ----------------------------------------------------------------------------------
-    t0 = time.perf_counter()
+    return {"csm1": c1, "csm1_ux_mm": c1["ux_mm"], "csm1_uy_mm": c1["uy_mm"]}
+
+
+def _csm3(args) -> dict:
     c3 = bm.csm3(*((20, 2) if args.quick else (40, 4)), dt=0.005, periods=3.2 if args.quick else 10.2)
     c3.pop("series")
-    res["csm3"] = c3
-    res["csm3_uy_mean_mm"], res["csm3_uy_amp_mm"] = c3["uy_mean_mm"], c3["uy_amp_mm"]
-    res["csm3_freq_hz"], res["csm3_energy_drift"] = c3["freq_hz"], c3["energy_drift"]
-    timing["csm3"] = time.perf_counter() - t0
-    # -- flap first bending frequency (linear dynamics, both schemes) -----------------------
-    t0 = time.perf_counter()
-    ff = {"newmark": bm.flap_frequency(), "generalized_alpha_rho0.8": bm.flap_frequency({"kind": "generalized_alpha", "rho_inf": 0.8})}
-    res["flap_f1"] = ff
-    res["flap_f1_hz"] = ff["newmark"]["f1_hz"]
-    res["flap_f1_hz_genalpha"] = ff["generalized_alpha_rho0.8"]["f1_hz"]
-    timing["flap_f1"] = time.perf_counter() - t0
-    # -- cost ----------------------------------------------------------------------------------
-    t0 = time.perf_counter()
-    cs = _cost_pair(comm)
-    res["cost"] = {"np1": cs}
-    for kind in ("flap", "tube"):
-        res[f"step_s_{kind}"] = cs[kind]["step_s"]
-        res[f"resolve_s_{kind}"] = cs[kind]["resolve_s"]
-    if not args.no_np2:
-        c2r = _np2_costs()
-        res["cost"]["np2"] = c2r
-        for kind in ("flap", "tube"):
-            res[f"step_s_{kind}_np2"] = c2r[kind]["step_s"]
-            res[f"resolve_s_{kind}_np2"] = c2r[kind]["resolve_s"]
-    timing["cost"] = time.perf_counter() - t0
-    timing["total"] = time.perf_counter() - t_all
-    res["timing_s"] = timing
-    res["quick"] = bool(args.quick)
+    return {"csm3": c3, "csm3_uy_mean_mm": c3["uy_mean_mm"], "csm3_uy_amp_mm": c3["uy_amp_mm"],
+            "csm3_freq_hz": c3["freq_hz"], "csm3_energy_drift": c3["energy_drift"]}
 
-    # -- table ---------------------------------------------------------------------------------
+
+def _flap_f1(args) -> dict:
+    """First bending frequency of the flap, linear dynamics, both time schemes."""
+    ff = {"newmark": bm.flap_frequency(),
+          "generalized_alpha_rho0.8": bm.flap_frequency({"kind": "generalized_alpha", "rho_inf": 0.8})}
+    return {"flap_f1": ff, "flap_f1_hz": ff["newmark"]["f1_hz"],
+            "flap_f1_hz_genalpha": ff["generalized_alpha_rho0.8"]["f1_hz"]}
+
+
+def _cost(args) -> dict:
+    """Seconds per step and per re-solve, serially and (unless --no-np2) on 2 ranks."""
+    out = {"cost": {"np1": _cost_pair(MPI.COMM_WORLD)}}
+    runs = {"": out["cost"]["np1"]}
+    if not args.no_np2:
+        out["cost"]["np2"] = runs["_np2"] = _np2_costs()
+    for suffix, cs in runs.items():
+        for kind in ("flap", "tube"):
+            out[f"step_s_{kind}{suffix}"] = cs[kind]["step_s"]
+            out[f"resolve_s_{kind}{suffix}"] = cs[kind]["resolve_s"]
+    return out
+
+
+SECTIONS = (("lame", _lame), ("csm1", _csm1), ("csm3", _csm3), ("flap_f1", _flap_f1), ("cost", _cost))
+
+
+def _rows(res: dict) -> list[tuple[str, str, str, str]]:
+    """The printed table: quantity, computed, reference, seconds of its section."""
+    lm, an, ts = res["layer_moduli"], res["lame_analytic_check"], res["tube_static"]
+    c3, ff, timing = res["csm3"], res["flap_f1"], res["timing_s"]
     rows = [
         ("layer moduli r=0.010 E_i / E_m [MPa]", f"{lm['r=0.010']['E_i']/1e6:.6f} / {lm['r=0.010']['E_m']/1e6:.6f}", "2.984140 / 8.952421", ""),
         ("layer moduli r=0.012 E_i / E_m [MPa]", f"{lm['r=0.012']['E_i']/1e6:.6f} / {lm['r=0.012']['E_m']/1e6:.6f}", "2.979549 / 8.938646", ""),
-        ("Lame 2-layer analytic p_i [Pa]", f"{an.interface_pressures[0]:.3f}", f"{ref['p_interface']}", ""),
-        ("Lame 2-layer analytic sigma_t(a) [Pa]", f"{an.sigma_theta(c2['radii'][0]):.1f}", f"{ref['sigma_theta_a']}", ""),
-        ("Lame 2-layer analytic u(a) [m]", f"{an.u_r(c2['radii'][0]):.4e}", f"{ref['u_a']}", ""),
+        ("Lame 2-layer analytic p_i [Pa]", f"{an['p_interface']:.3f}", f"{an['p_interface_ref']}", ""),
+        ("Lame 2-layer analytic sigma_t(a) [Pa]", f"{an['sigma_theta_a']:.1f}", f"{an['sigma_theta_a_ref']}", ""),
+        ("Lame 2-layer analytic u(a) [m]", f"{an['u_a']:.4e}", f"{an['u_a_ref']}", ""),
         ("lame_err (finest, worst)", f"{res['lame_err']:.3e}", "-", f"{timing['lame']:.1f} s"),
         ("lame_order (observed, worst)", f"{res['lame_order']:.2f}", "P2: ~3", ""),
         ("tube_static_ur_mm (3-D, Q2)", f"{ts['ur_mm']:.5f}", f"{ts['ref_mm']:.5f} (Lame)", ""),
@@ -153,11 +128,43 @@ def main(argv=None) -> int:
             v1 = res[f"{what}_{k}"]
             v2 = res.get(f"{what}_{k}_np2")
             rows.append((f"{what}_{k} (np1 / np2)", f"{v1:.4f} / {v2:.4f}" if v2 is not None else f"{v1:.4f}",
-                         f"{cs[k]['ndofs']} dofs", ""))
+                         f"{res['cost']['np1'][k]['ndofs']} dofs", ""))
+    return rows
+
+
+def _print_table(rows) -> None:
     w = max(len(r[0]) for r in rows)
     print(f"{'quantity':<{w}}  {'computed':>24}  {'reference':>22}  time")
     for r in rows:
         print(f"{r[0]:<{w}}  {r[1]:>24}  {r[2]:>22}  {r[3]}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m solid_fenicsx.checks")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--cost-only", default=None)
+    ap.add_argument("--no-np2", action="store_true")
+    args = ap.parse_args(argv)
+    comm = MPI.COMM_WORLD
+    if args.cost_only:
+        res = _cost_pair(comm)
+        if comm.rank == 0:
+            Path(args.cost_only).write_text(json.dumps(res, indent=1))
+        return 0
+    if comm.size > 1:
+        print("run the checks serially; they start their own 2-rank part")
+        return 2
+    t_all = time.perf_counter()
+    res: dict = {"layer_moduli": layer_moduli_report()}   # seed 001, Eqs. 33-35
+    timing: dict = {}
+    for name, run in SECTIONS:
+        t0 = time.perf_counter()
+        res.update(run(args))
+        timing[name] = time.perf_counter() - t0
+    timing["total"] = time.perf_counter() - t_all
+    res["timing_s"] = timing
+    res["quick"] = bool(args.quick)
+    _print_table(_rows(res))
     print(f"total {timing['total']:.1f} s")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(res, indent=1, default=float))

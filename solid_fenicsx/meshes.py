@@ -73,42 +73,12 @@ def ring_mesh(radii, n_circ: int = 16, n_rad=2, *, sector: str = "quarter", leng
     model = gmsh.model
     if comm.rank == 0:
         model.add("ring")
-        geo = model.geo
-        c = geo.addPoint(0, 0, 0)
-        n_q = 1 if sector == "quarter" else 4
-        angles = [k * np.pi / 2 for k in range(n_q + 1)]
-        pts = []  # pts[j][q]
-        for r in radii:
-            row = [geo.addPoint(r * np.cos(a), r * np.sin(a), 0) for a in angles[:n_q]]
-            row.append(geo.addPoint(0, r, 0) if n_q == 1 else row[0])
-            pts.append(row)
-        arcs = [[geo.addCircleArc(pts[j][q], c, pts[j][q + 1]) for q in range(n_q)] for j in range(len(radii))]
-        rays = [[geo.addLine(pts[j][q], pts[j + 1][q]) for q in range(n_q + (1 if n_q == 1 else 0))]
-                for j in range(n_layers)]
-        surfs = {k: [] for k in range(n_layers)}
-        for j in range(n_layers):
-            for q in range(n_q):
-                r0 = rays[j][q]
-                r1 = rays[j][(q + 1) % len(rays[j])] if n_q > 1 else rays[j][1]
-                loop = geo.addCurveLoop([r0, arcs[j + 1][q], -r1, -arcs[j][q]])
-                s = geo.addPlaneSurface([loop])
-                surfs[j].append(s)
-                geo.mesh.setTransfiniteCurve(arcs[j][q], n_circ + 1)
-                geo.mesh.setTransfiniteCurve(arcs[j + 1][q], n_circ + 1)
-                geo.mesh.setTransfiniteCurve(r0, n_rad[j] + 1)
-                geo.mesh.setTransfiniteCurve(r1, n_rad[j] + 1)
-                geo.mesh.setTransfiniteSurface(s)
-                if quads or gdim == 3:
-                    geo.mesh.setRecombine(2, s)
-        vols = {k: [] for k in range(n_layers)}
+        layers = _ring_layers(model.geo, radii, n_circ, n_rad, 1 if sector == "quarter" else 4,
+                              quads or gdim == 3)
         if gdim == 3:
-            for j in range(n_layers):
-                for s in surfs[j]:
-                    out = geo.extrude([(2, s)], 0, 0, length, numElements=[n_axial], recombine=True)
-                    vols[j] += [e[1] for e in out if e[0] == 3]
-        geo.synchronize()
-        for j in range(n_layers):
-            ents = vols[j] if gdim == 3 else surfs[j]
+            layers = [_extrude(model.geo, surfs, length, n_axial) for surfs in layers]
+        model.geo.synchronize()
+        for j, ents in enumerate(layers):
             model.addPhysicalGroup(gdim, ents, tag=j + 1, name=f"layer{j + 1}")
         model.mesh.generate(gdim)
         model.mesh.setOrder(order)
@@ -117,22 +87,66 @@ def ring_mesh(radii, n_circ: int = 16, n_rad=2, *, sector: str = "quarter", leng
         gmsh.finalize()
     else:
         model.remove() if comm.rank == 0 else None
-    msh = data.mesh
+    ft = tag_facets(data.mesh, _ring_markers(radii, sector, length))
+    return WallMesh(data.mesh, data.cell_tags, ft, {"radii": radii, "sector": sector, "length": length,
+                                                    "gdim": gdim})
+
+
+def _ring_layers(geo, radii, n_circ: int, n_rad: list, n_q: int, recombine: bool) -> list[list[int]]:
+    """Transfinite gmsh surfaces of the layers (one list per layer) of ``n_q`` quarter arcs."""
+    c = geo.addPoint(0, 0, 0)
+    angles = [k * np.pi / 2 for k in range(n_q + 1)]
+    pts = []  # pts[j][q]
+    for r in radii:
+        row = [geo.addPoint(r * np.cos(a), r * np.sin(a), 0) for a in angles[:n_q]]
+        row.append(geo.addPoint(0, r, 0) if n_q == 1 else row[0])
+        pts.append(row)
+    n_layers = len(radii) - 1
+    arcs = [[geo.addCircleArc(pts[j][q], c, pts[j][q + 1]) for q in range(n_q)] for j in range(len(radii))]
+    rays = [[geo.addLine(pts[j][q], pts[j + 1][q]) for q in range(n_q + (1 if n_q == 1 else 0))]
+            for j in range(n_layers)]
+    surfs = [[] for _ in range(n_layers)]
+    for j in range(n_layers):
+        for q in range(n_q):
+            r0 = rays[j][q]
+            r1 = rays[j][(q + 1) % len(rays[j])] if n_q > 1 else rays[j][1]
+            loop = geo.addCurveLoop([r0, arcs[j + 1][q], -r1, -arcs[j][q]])
+            s = geo.addPlaneSurface([loop])
+            surfs[j].append(s)
+            geo.mesh.setTransfiniteCurve(arcs[j][q], n_circ + 1)
+            geo.mesh.setTransfiniteCurve(arcs[j + 1][q], n_circ + 1)
+            geo.mesh.setTransfiniteCurve(r0, n_rad[j] + 1)
+            geo.mesh.setTransfiniteCurve(r1, n_rad[j] + 1)
+            geo.mesh.setTransfiniteSurface(s)
+            if recombine:
+                geo.mesh.setRecombine(2, s)
+    return surfs
+
+
+def _extrude(geo, surfaces: list[int], length: float, n_axial: int) -> list[int]:
+    """The hexahedral volumes of ``surfaces`` extruded along z to ``length``."""
+    vols = []
+    for s in surfaces:
+        out = geo.extrude([(2, s)], 0, 0, length, numElements=[n_axial], recombine=True)
+        vols += [e[1] for e in out if e[0] == 3]
+    return vols
+
+
+def _ring_markers(radii: list[float], sector: str, length: float | None) -> dict:
+    """Facet markers of :func:`ring_mesh`: the radii, the symmetry planes and the tube ends."""
     tol = 1e-6 * radii[-1]
     rad = lambda x: np.sqrt(x[0] ** 2 + x[1] ** 2)  # noqa: E731
     markers = {INNER: lambda x: np.isclose(rad(x), radii[0], atol=tol),
                OUTER: lambda x: np.isclose(rad(x), radii[-1], atol=tol)}
-    for k in range(1, n_layers):
+    for k in range(1, len(radii) - 1):
         markers[INTERFACE0 + k - 1] = (lambda rk: (lambda x: np.isclose(rad(x), rk, atol=tol)))(radii[k])
     if sector == "quarter":
         markers[SYM_X] = lambda x: np.isclose(x[1], 0.0, atol=tol)
         markers[SYM_Y] = lambda x: np.isclose(x[0], 0.0, atol=tol)
-    if gdim == 3:
+    if length is not None:
         markers[INLET] = lambda x: np.isclose(x[2], 0.0, atol=tol)
         markers[OUTLET] = lambda x: np.isclose(x[2], length, atol=tol)
-    ft = tag_facets(msh, markers)
-    return WallMesh(msh, data.cell_tags, ft, {"radii": radii, "sector": sector, "length": length,
-                                              "gdim": gdim})
+    return markers
 
 
 def rectangle_mesh(x0, x1, nx: int, ny: int, *, diagonal: str = "crossed", quads: bool = False,
@@ -180,7 +194,7 @@ def containing_cells(msh, points: np.ndarray, bb=None) -> np.ndarray:
     x = np.ascontiguousarray(points, dtype=np.float64)
     if bb is None:
         bb = geometry.bb_tree(msh, msh.topology.dim)
-    cmap, gx, dm = msh.geometry.cmap, msh.geometry.x, msh.geometry.dofmap
+    cmap, gx, dm = msh.geometry.cmaps[0], msh.geometry.x, msh.geometry.dofmaps[0]
     simplex = msh.topology.cell_type.name in ("interval", "triangle", "tetrahedron")
     tdim = msh.topology.dim
     cand = geometry.compute_collisions_points(bb, x)

@@ -9,9 +9,9 @@ displacements of the wet vertices. Points are the wet-boundary vertices, ordered
 MPI: every rank runs the same calls (SPMD). Inputs are taken from rank 0's arrays; outputs and
 the interface mesh are returned on every rank, identical.
 
-A linear wall declares ``Needs(constant_operator=True)``: its operator is factorised once and
-reused for every iteration and window (only the right-hand side changes); the time integration
-is Newmark / generalised-alpha (seed 001, Eqs. 22-24), see solver.py.
+A linear wall factorises its operator once and reuses the factors for every iteration and
+window (only the right-hand side changes; the solver's own business, see solver.py); the time
+integration is Newmark / generalised-alpha (seed 001, Eqs. 22-24).
 """
 
 from __future__ import annotations
@@ -72,8 +72,7 @@ class FenicsxWallParticipant(Participant):
         # degree > 1: spread vertex forces as the conservative P1 traction (see solve)
         self._smooth_forces = bool(c["force_spread"]) and c["degree"] > 1 if solver is None else False
         self.solver = solver
-        linear = (c.get("model", "linear") == "linear") if solver is None else solver.linear
-        self.needs = Needs(checkpoint=True, mesh_motion=False, constant_operator=linear)
+        self.needs = Needs(checkpoint=True)
         self.iface = None
         self.writer = None
         self._state = None

@@ -93,118 +93,142 @@ class WallSolver:
         if model not in MODELS:
             raise ValueError(f"model {model!r}: expected one of {MODELS}")
         self.wall, self.msh = wall, wall.mesh
-        msh = self.msh
-        self.comm = msh.comm
-        self.gdim = msh.geometry.dim
+        self.comm = self.msh.comm
+        self.gdim = self.msh.geometry.dim
         self.model = model
         self.degree = degree
         self.scheme = scheme if isinstance(scheme, TimeScheme) else TimeScheme.make(**(scheme or {}))
         self.linear = model == "linear"
+        self.fast_linear = self.linear   # residual from pre-assembled K, M (tests switch it off)
         self.rtol, self.atol, self.max_it = newton_rtol, newton_atol, newton_max_it
         self.stol = 1e-10  # increment tolerance relative to |u| (round-off floor of the residual)
         self.warm_start = warm_start
-        self.newton_its = 0
+        self.traction_tags = tuple(int(t) for t in traction_tags)
+        self.pressure_tags = tuple(int(t) for t in pressure_tags)
+        self._materials(materials)
+        self._state(dt, gravity)
+        self._dirichlet(clamp, fix or {})
+        self._forms()
+        if self.linear:
+            self._linear_operators()
+        self._linear_algebra()
 
-        # -- materials per layer (DG0) ------------------------------------------------------
+    def _materials(self, materials: dict[int, Material]) -> None:
+        """mu, lambda and rho per layer (cell tag) as DG0 fields; every cell needs a material."""
+        msh, tags = self.msh, self.wall.cell_tags
         Q = fem.functionspace(msh, ("DG", 0))
         self.mu, self.lmbda, self.rho = fem.Function(Q), fem.Function(Q), fem.Function(Q)
-        tdim = msh.topology.dim
-        n_local = msh.topology.index_map(tdim).size_local
-        seen = np.zeros(n_local + msh.topology.index_map(tdim).num_ghosts, dtype=bool)
+        cells_map = msh.topology.index_map(msh.topology.dim)
+        seen = np.zeros(cells_map.size_local + cells_map.num_ghosts, dtype=bool)
         for tag, mat in materials.items():
-            cells = wall.cell_tags.find(int(tag))
+            cells = tags.find(int(tag))
             dofs = Q.dofmap.list[cells, 0]
             self.mu.x.array[dofs] = mat.mu
             self.lmbda.x.array[dofs] = mat.lmbda
             self.rho.x.array[dofs] = mat.rho
             seen[cells] = True
-        missing = self.comm.allreduce(int(np.count_nonzero(~seen[:n_local])), op=MPI.SUM)
+        missing = self.comm.allreduce(int(np.count_nonzero(~seen[:cells_map.size_local])), op=MPI.SUM)
         if missing:
-            tags = sorted(set(np.unique(wall.cell_tags.values).tolist()) - set(map(int, materials)))
-            raise ValueError(f"{missing} cells have no material (cell tags without material: {tags})")
+            without = sorted(set(np.unique(tags.values).tolist()) - set(map(int, materials)))
+            raise ValueError(f"{missing} cells have no material (cell tags without material: {without})")
         for f in (self.mu, self.lmbda, self.rho):
             f.x.scatter_forward()
 
-        # -- spaces and state ---------------------------------------------------------------
-        self.V = V = fem.functionspace(msh, ("Lagrange", degree, (self.gdim,)))
+    def _state(self, dt: float, gravity) -> None:
+        """Displacement space and the state d_{n+1}, d_n, v_n, a_n; loads at t_{n+1} and t_n."""
+        msh, gdim = self.msh, self.gdim
+        self.V = V = fem.functionspace(msh, ("Lagrange", self.degree, (gdim,)))
         self.u = fem.Function(V, name="displacement")        # unknown d_{n+1}
         self.u_n, self.v_n, self.a_n = (fem.Function(V, name=n) for n in ("u_n", "velocity", "a_n"))
-        self.Vt = fem.functionspace(msh, ("Lagrange", 1, (self.gdim,)))
+        self.Vt = fem.functionspace(msh, ("Lagrange", 1, (gdim,)))
         self.traction = fem.Function(self.Vt, name="traction")   # t_{n+1}
         self.traction_old = fem.Function(self.Vt)
         self.pressure = fem.Constant(msh, default_scalar_type(0.0))
         self.pressure_old = fem.Constant(msh, default_scalar_type(0.0))
-        g = np.zeros(self.gdim) if gravity is None else np.asarray(gravity, dtype=float)[: self.gdim]
+        g = np.zeros(gdim) if gravity is None else np.asarray(gravity, dtype=float)[:gdim]
         self.gravity = fem.Constant(msh, g.astype(default_scalar_type))
         self.dt = fem.Constant(msh, default_scalar_type(dt))
 
-        # -- Dirichlet conditions -----------------------------------------------------------
-        fdim = tdim - 1
-        ft = wall.facet_tags
-        msh.topology.create_connectivity(fdim, tdim)
+    def _dirichlet(self, clamp, fix: dict) -> None:
+        """u = 0 on the ``clamp`` facets, u_c = 0 for the components ``fix[tag]``."""
+        V, ft = self.V, self.wall.facet_tags
+        fdim = self.msh.topology.dim - 1
+        self.msh.topology.create_connectivity(fdim, fdim + 1)
         zero = np.zeros(self.gdim, dtype=default_scalar_type)
         self.bcs = []
         for tag in clamp:
             dofs = fem.locate_dofs_topological(V, fdim, ft.find(int(tag)))
             self.bcs.append(fem.dirichletbc(zero, dofs, V))
-        for tag, comps in (fix or {}).items():
+        for tag, comps in fix.items():
             for c in comps:
                 Vc = V.sub(int(c))
                 dofs = fem.locate_dofs_topological(Vc, fdim, ft.find(int(tag)))
                 self.bcs.append(fem.dirichletbc(default_scalar_type(0.0), dofs, Vc))
 
-        # -- forms (compiled once) ----------------------------------------------------------
-        w, du = ufl.TestFunction(V), ufl.TrialFunction(V)
-        self.dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": 2 * degree + (0 if self.linear else 2)})
-        self.ds = ufl.Measure("ds", domain=msh, subdomain_data=ft)
-        s = self.scheme
-        am, af = s.alpha_m, s.alpha_f
-        dyn = s.kind != "quasi_static"
+    def _forms(self) -> None:
+        """Residual of Eq. (24) at the generalised-alpha points, F(u) = 0 for u = d_{n+1}, and
+        its Jacobian, compiled once."""
+        w, du = ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        quadrature = 2 * self.degree + (0 if self.linear else 2)
+        self.dx = ufl.Measure("dx", domain=self.msh, metadata={"quadrature_degree": quadrature})
+        self.ds = ufl.Measure("ds", domain=self.msh, subdomain_data=self.wall.facet_tags)
+        am, af = self.scheme.alpha_m, self.scheme.alpha_f
         u_f = (1 - af) * self.u + af * self.u_n
         F = ufl.inner(self.first_pk(u_f), ufl.grad(w)) * self.dx
         F -= self.rho * ufl.dot(self.gravity, w) * self.dx
-        N = ufl.FacetNormal(msh)
-        if traction_tags:
-            t_f = (1 - af) * self.traction + af * self.traction_old
-            F -= ufl.dot(t_f, w) * self.ds(tuple(int(t) for t in traction_tags))
-        if pressure_tags:
-            p_f = (1 - af) * self.pressure + af * self.pressure_old
-            F += p_f * ufl.dot(N, w) * self.ds(tuple(int(t) for t in pressure_tags))
+        if self.traction_tags:
+            F -= self._traction_work(w)
+        if self.pressure_tags:
+            F += self._pressure_work(w)
         self._F_static = F
-        if dyn:
-            a_new = self._a_new(self.u)
-            a_m = (1 - am) * a_new + am * self.a_n
+        if self.scheme.kind != "quasi_static":
+            a_m = (1 - am) * self._a_new(self.u) + am * self.a_n
             F = F + self.rho * ufl.dot(a_m, w) * self.dx
         self.F_form = fem.form(F)
         self.J_form = fem.form(ufl.derivative(F, self.u, du))
         self._energy_forms = None
-        self._dyn = dyn
 
-        # -- linear fast path: residual from pre-assembled K, M (no cell assembly per solve) ----
-        self.fast_linear = self.linear
-        if self.linear:
-            self._K = None
-            if self.scheme.alpha_f:
-                self._K = fpetsc.assemble_matrix(fem.form(ufl.inner(self.first_pk(du), ufl.grad(w)) * self.dx))
-                self._K.assemble()
-            self._M = None
-            if dyn:
-                self._M = fpetsc.assemble_matrix(fem.form(self.rho * ufl.dot(du, w) * self.dx))
-                self._M.assemble()
-            self._fb_form = fem.form(-self.rho * ufl.dot(self.gravity, w) * self.dx)
-            self._fb_vec = fpetsc.create_vector(V)
-            self._fb_g = None
-            bnd = None
-            if traction_tags:
-                bnd = -ufl.dot(t_f, w) * self.ds(tuple(int(t) for t in traction_tags))
-            if pressure_tags:
-                term = p_f * ufl.dot(N, w) * self.ds(tuple(int(t) for t in pressure_tags))
-                bnd = term if bnd is None else bnd + term
-            self._bnd_form = fem.form(bnd) if bnd is not None else None
-            self._q = fem.Function(V)
-            self._tmp = fpetsc.create_vector(V)
+    def _traction_work(self, w):
+        """int t_f . w ds on the traction facets, t_f = (1 - alpha_f) t_{n+1} + alpha_f t_n."""
+        af = self.scheme.alpha_f
+        t_f = (1 - af) * self.traction + af * self.traction_old
+        return ufl.dot(t_f, w) * self.ds(self.traction_tags)
 
-        # -- linear algebra (allocated once) ------------------------------------------------
+    def _pressure_work(self, w):
+        """int p_f N . w ds on the pressure facets (dead load on the reference normal N)."""
+        af = self.scheme.alpha_f
+        p_f = (1 - af) * self.pressure + af * self.pressure_old
+        return p_f * ufl.dot(ufl.FacetNormal(self.msh), w) * self.ds(self.pressure_tags)
+
+    def _linear_operators(self) -> None:
+        """Linear model: K (generalised-alpha only) and M (dynamics only) assembled once, the
+        body and boundary loads compiled once, for :meth:`_linear_residual`."""
+        V = self.V
+        w, du = ufl.TestFunction(V), ufl.TrialFunction(V)
+        self._K = self._M = None
+        if self.scheme.alpha_f:
+            self._K = fpetsc.assemble_matrix(fem.form(ufl.inner(self.first_pk(du), ufl.grad(w)) * self.dx))
+            self._K.assemble()
+        if self.scheme.kind != "quasi_static":
+            self._M = fpetsc.assemble_matrix(fem.form(self.rho * ufl.dot(du, w) * self.dx))
+            self._M.assemble()
+        self._fb_form = fem.form(-self.rho * ufl.dot(self.gravity, w) * self.dx)
+        self._fb_vec = fpetsc.create_vector(V)
+        self._fb_g = None
+        bnd = None
+        if self.traction_tags:
+            bnd = -self._traction_work(w)
+        if self.pressure_tags:
+            term = self._pressure_work(w)
+            bnd = term if bnd is None else bnd + term
+        self._bnd_form = fem.form(bnd) if bnd is not None else None
+        self._q = fem.Function(V)
+        self._tmp = fpetsc.create_vector(V)
+
+    def _linear_algebra(self) -> None:
+        """Operator, vectors and the MUMPS LU solver, allocated once; the operator is assembled
+        and factorised at the first solve (every solve for a nonlinear model, or after set_dt)."""
+        V = self.V
         self.A = fpetsc.create_matrix(self.J_form)
         self.b = fpetsc.create_vector(V)
         self.dx_vec = fpetsc.create_vector(V)
@@ -417,7 +441,6 @@ class WallSolver:
                 u.x.scatter_forward()
             if step * self.dx_vec.norm() <= self.stol * max(u.x.petsc_vec.norm(), 1e-300):
                 break
-        self.newton_its = its
         return its
 
     def accept(self) -> None:

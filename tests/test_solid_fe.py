@@ -151,9 +151,27 @@ def test_config_rejects_unknown_key():
         FenicsxWallParticipant.from_config({k: v for k, v in FLAP.items() if k != "wet"}, source="case.toml")
 
 
-def test_linear_declares_constant_operator():
-    assert FenicsxWallParticipant.from_config(FLAP).needs.constant_operator
-    assert not FenicsxWallParticipant.from_config(dict(FLAP, model="svk")).needs.constant_operator
+def test_linear_wall_assembles_its_operator_once():
+    """A linear wall assembles (and MUMPS factorises) its operator in the first solve only:
+    every later iteration, re-solve and window is one back-substitution. SVK reassembles it
+    in every Newton iteration (at least one per solve, 3 windows x 2 iterations here)."""
+    counts = {}
+    for model in ("linear", "svk"):
+        p = FenicsxWallParticipant.from_config(dict(FLAP, model=model))
+        m = p.start()[p.mesh_name]
+        calls, assemble = [], p.solver._assemble_operator
+        p.solver._assemble_operator = lambda: (calls.append(1), assemble())
+        f = np.zeros((m.size, 3)); f[:, 0] = 1e-2
+        for k in range(1, 4):
+            w = Window(k, (k - 1) * 0.01, 0.01)
+            p.save_state()
+            for _ in range(2):
+                p.restore_state()
+                p.solve(w, {"Force": f * k})
+            p.accept(w)
+        counts[model] = len(calls)
+    assert counts["linear"] == 1
+    assert counts["svk"] >= 6
 
 
 SCRIPT = r"""
@@ -287,8 +305,21 @@ def test_generalized_alpha_parameters():
 
 def test_average_acceleration_conserves_energy_linear():
     """Average-acceleration Newmark (seed 001 Eqs. 22-24, beta 1/4, gamma 1/2) conserves the
-    discrete energy kinetic + strain - gravity work of a linear wall under constant gravity,
-    starting from rest with the consistent initial acceleration."""
+    discrete energy E = kinetic + strain - gravity work of a linear wall under constant
+    gravity, starting from rest with the consistent initial acceleration.
+
+    The bound follows from the method. With r_n = M a_n + K u_n - f, the residual of the
+    equation of motion (Eq. 24) that step n leaves, Eqs. (22)-(23) with beta 1/4, gamma 1/2
+    give exactly E_{n+1} - E_n = 1/2 (u_{n+1} - u_n) . (r_n + r_{n+1}): no method error, only
+    what the solve leaves. The step is one LU back-substitution with A = K + M / (beta dt^2),
+    backward stable, so |r_n| <~ eps |A| |u_n|; evaluating E has the same floor, because the
+    strain energy of a bending flag is small against |K| |u|^2. Hence
+    |E_n - E_0| <~ eps |A|_inf max|u|_2 (sum |u_{n+1} - u_n|_2 + max|u|_2): round-off that
+    grows like |u|^2, not with the step count. The old bound, 1e-9 times the largest gravity
+    work (7.1e-10 J/m here), grows only like |u| and failed at 1.08e-9 J/m. Measured: drift
+    1.08e-9 J/m against a bound of 4.2e-8 J/m; a method error is far above it (no consistent
+    a_0: 3.0e-4 J/m, gamma = 0.501: 5.2e-5 J/m)."""
+    from petsc4py import PETSc
     from solid_fenicsx.meshes import LEFT, rectangle_mesh
     from solid_fenicsx.materials import Material
     from solid_fenicsx.solver import WallSolver
@@ -296,14 +327,19 @@ def test_average_acceleration_conserves_energy_linear():
     s = WallSolver(wall, {1: Material.from_mu(0.5e6, 0.4, 1000.0)}, model="linear", degree=2,
                    dt=0.01, clamp=[LEFT], gravity=[0.0, -2.0])
     s.initial_acceleration()
-    e = []
+    e, work, u_norm, du_norm = [], [], [], []
     for _ in range(40):
+        u_old = s.u_n.x.array.copy()
         s.step()
         en = s.energies()
-        e.append((en["kinetic"] + en["strain"] - en["gravity_work"], en["gravity_work"]))
-    e = np.array(e)
-    assert np.abs(e[:, 1]).max() > 0
-    assert np.abs(e[:, 0]).max() < 1e-9 * np.abs(e[:, 1]).max()
+        e.append(en["kinetic"] + en["strain"] - en["gravity_work"])
+        work.append(en["gravity_work"])
+        u_norm.append(np.linalg.norm(s.u_n.x.array))
+        du_norm.append(np.linalg.norm(s.u_n.x.array - u_old))
+    bound = (np.finfo(float).eps * s.A.norm(PETSc.NormType.INFINITY) * max(u_norm)
+             * (sum(du_norm) + max(u_norm)))
+    assert np.abs(work).max() > 0.5                      # J: the flag really swings
+    assert np.abs(e).max() < bound < 1e-6 * np.abs(work).max()
 
 
 @pytest.mark.parametrize("scheme", [{"kind": "newmark"}, {"kind": "generalized_alpha", "rho_inf": 0.8}])

@@ -29,32 +29,27 @@ import numpy as np
 import scipy.sparse as sp
 import ufl
 import basix.ufl
-from petsc4py import PETSc
 from dolfinx import fem, default_scalar_type
-from dolfinx.fem import petsc as fpetsc
+
+from .blocks import Block
 
 
-def petsc_to_csr(A: PETSc.Mat) -> sp.csr_matrix:
-    ai, aj, av = A.getValuesCSR()
-    return sp.csr_matrix((av.copy(), aj.copy(), ai.copy()), shape=A.getSize())
+def velocity_pressure_elements(cell, gdim: int, pair: str):
+    """The (velocity, pressure) elements of ``pair``, both inf-sup stable (module docstring)."""
+    if pair == "taylor_hood":
+        return (basix.ufl.element("Lagrange", cell, 2, shape=(gdim,)),
+                basix.ufl.element("Lagrange", cell, 1))
+    if pair == "crouzeix_raviart":
+        # P2 + cubic bubble velocity, discontinuous P1 pressure (the simplex member of the
+        # seed's Crouzeix-Raviart family): element-wise mass conservation
+        bub = basix.ufl.element("bubble", cell, gdim + 1)
+        P2s = basix.ufl.enriched_element([basix.ufl.element("Lagrange", cell, 2), bub])
+        return (basix.ufl.blocked_element(P2s, shape=(gdim,)),
+                basix.ufl.element("DG", cell, 1, discontinuous=True))
+    raise ValueError(f"pair={pair!r}: expected 'taylor_hood' or 'crouzeix_raviart'")
 
 
-def assemble_block(K: PETSc.Mat, r: PETSc.Vec, J_form, F_form, bcs, bc_dofs):
-    """Jacobian (CSR, Dirichlet rows identity, columns zeroed) and residual (zero on Dirichlet
-    dofs) of one block of the monolithic system, into the preallocated K and r."""
-    K.zeroEntries()
-    fpetsc.assemble_matrix(K, J_form, bcs=bcs)
-    K.assemble()
-    with r.localForm() as rl:
-        rl.set(0.0)
-    fpetsc.assemble_vector(r, F_form)
-    r.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
-    res = r.array.copy()
-    res[bc_dofs] = 0.0
-    return petsc_to_csr(K), res
-
-
-class FluidNS:
+class FluidNS(Block):
     """Backward-Euler Navier-Stokes (seed 000 Eqs. 1, 6, 9) on a fixed mesh.
 
     Parameters: mesh, facet_tags, rho, mu, dt; ``inlet`` (tag, callable profile(x, t) returning
@@ -72,37 +67,35 @@ class FluidNS:
                  extra_zero=(), pair: str = "taylor_hood", inlet_traction=None,
                  slip=(), backflow_tags=None, normal_zero=()):
         self.mesh = mesh
-        self.gdim = gdim = mesh.geometry.dim
-        cell = mesh.basix_cell()
-        if pair == "taylor_hood":
-            P2 = basix.ufl.element("Lagrange", cell, 2, shape=(gdim,))
-            P1 = basix.ufl.element("Lagrange", cell, 1)
-        elif pair == "crouzeix_raviart":
-            # P2 + cubic bubble velocity, discontinuous P1 pressure (the simplex member of
-            # the seed's Crouzeix-Raviart family): element-wise mass conservation
-            bub = basix.ufl.element("bubble", cell, gdim + 1)
-            P2s = basix.ufl.enriched_element([basix.ufl.element("Lagrange", cell, 2), bub])
-            P2 = basix.ufl.blocked_element(P2s, shape=(gdim,))
-            P1 = basix.ufl.element("DG", cell, 1, discontinuous=True)
-        else:
-            raise ValueError(f"pair={pair!r}: expected 'taylor_hood' or 'crouzeix_raviart'")
+        self.gdim = mesh.geometry.dim
+        self.facet_tags = facet_tags
         self.pair = pair
-        self.W = W = fem.functionspace(mesh, basix.ufl.mixed_element([P2, P1]))
-        self.V, self.V_to_W = W.sub(0).collapse()
-        self.w = fem.Function(W)
-        self.w_n = fem.Function(W)
+        elements = velocity_pressure_elements(mesh.basix_cell(), self.gdim, pair)
+        self.W = fem.functionspace(mesh, basix.ufl.mixed_element(list(elements)))
+        self.V = self.W.sub(0).collapse()[0]
+        self.w = fem.Function(self.W)
+        self.w_n = fem.Function(self.W)
         self.t = 0.0
         self.dt = fem.Constant(mesh, default_scalar_type(dt))
         self.rho = fem.Constant(mesh, default_scalar_type(rho))
         self.mu = fem.Constant(mesh, default_scalar_type(mu))
+        self.p_in = fem.Constant(mesh, default_scalar_type(0.0))
         self.ds = ufl.Measure("ds", domain=mesh, subdomain_data=facet_tags)
         self.dx = ufl.Measure("dx", domain=mesh)
-        self.facet_tags = facet_tags
+        if backflow_tags is None:
+            backflow_tags = [outlet] if outlet is not None else []
+        self._compile(self._residual(viscous, backflow, backflow_tags, slip, inlet_traction), self.w)
+        self._dirichlet(inlet, walls, extra_zero)
+        self._allocate()
+        self.B = self._normal_constraints(normal_zero)
 
+    def _residual(self, viscous: str, backflow: float, backflow_tags, slip, inlet_traction):
+        """Eq. (6) without the multiplier term, backward Euler in time (Eq. 9), plus the
+        outflow backflow term, the slip-plane penalties and the pressure-driven inlet."""
         u, p = ufl.split(self.w)
         u_n, _ = ufl.split(self.w_n)
-        v, q = ufl.TestFunctions(W)
-        n = ufl.FacetNormal(mesh)
+        v, q = ufl.TestFunctions(self.W)
+        n = ufl.FacetNormal(self.mesh)
         rho_, mu_ = self.rho, self.mu
         if viscous == "symmetric":
             visc = 2 * mu_ * ufl.inner(ufl.sym(ufl.grad(u)), ufl.grad(v))
@@ -112,50 +105,39 @@ class FluidNS:
             raise ValueError(f"viscous={viscous!r}: expected 'laplacian' or 'symmetric'")
         F = (rho_ / self.dt * ufl.dot(u - u_n, v) + rho_ * ufl.dot(ufl.grad(u) * u, v)
              + visc - p * ufl.div(v) - q * ufl.div(u)) * self.dx
-        bf_tags = backflow_tags if backflow_tags is not None else ([outlet] if outlet is not None else [])
         if backflow:
             un = ufl.dot(u, n)
-            for tag in bf_tags:
+            for tag in backflow_tags:
                 F += -backflow * 0.5 * rho_ * ufl.min_value(un, 0.0) * ufl.dot(u, v) * self.ds(tag)
         # slip (symmetry) planes of any orientation: penalty gamma mu / h (u.n)(w.n)
-        h = ufl.CellDiameter(mesh)
+        h = ufl.CellDiameter(self.mesh)
         for tag, gamma in slip:
             F += gamma * mu_ / h * ufl.dot(u, n) * ufl.dot(v, n) * self.ds(tag)
-        self.p_in = fem.Constant(mesh, default_scalar_type(0.0))
         if inlet_traction is not None:  # pressure-driven inlet: traction -p_in n
             F += self.p_in * ufl.dot(n, v) * self.ds(inlet_traction)
-        self.F_form = fem.form(F)
-        self.J_form = fem.form(ufl.derivative(F, self.w))
+        return F
 
-        # Dirichlet conditions (dofs fixed once; values updated per step)
-        fdim = mesh.topology.dim - 1
-        mesh.topology.create_connectivity(fdim, mesh.topology.dim)
+    def _dirichlet(self, inlet, walls, extra_zero) -> None:
+        """Dirichlet dofs fixed once; the inflow values change per step (:meth:`set_time`)."""
+        W, V, ft = self.W, self.V, self.facet_tags
+        fdim = self.mesh.topology.dim - 1
+        self.mesh.topology.create_connectivity(fdim, fdim + 1)
         self.bcs = []
-        self.u_in = fem.Function(self.V)
+        self.u_in = fem.Function(V)
         self.profile = None
         if inlet is not None:
             tag, self.profile = inlet
-            dofs = fem.locate_dofs_topological((W.sub(0), self.V), fdim, facet_tags.find(tag))
+            dofs = fem.locate_dofs_topological((W.sub(0), V), fdim, ft.find(tag))
             self.bcs.append(fem.dirichletbc(self.u_in, dofs, W.sub(0)))
-        zero = fem.Function(self.V)
+        zero = fem.Function(V)
         for tag in walls:
-            dofs = fem.locate_dofs_topological((W.sub(0), self.V), fdim, facet_tags.find(tag))
+            dofs = fem.locate_dofs_topological((W.sub(0), V), fdim, ft.find(tag))
             self.bcs.append(fem.dirichletbc(zero, dofs, W.sub(0)))
         for i, tag in extra_zero:
             Vi, _ = W.sub(0).sub(i).collapse()
             zi = fem.Function(Vi)
-            dofs = fem.locate_dofs_topological((W.sub(0).sub(i), Vi), fdim, facet_tags.find(tag))
+            dofs = fem.locate_dofs_topological((W.sub(0).sub(i), Vi), fdim, ft.find(tag))
             self.bcs.append(fem.dirichletbc(zi, dofs, W.sub(0).sub(i)))
-        self.ndofs = W.dofmap.index_map.size_local * W.dofmap.index_map_bs
-        bc_dofs = [bc.dof_indices()[0] for bc in self.bcs]
-        self.bc_dofs = np.unique(np.concatenate(bc_dofs)) if bc_dofs else np.zeros(0, np.int32)
-        self.free_mask = np.ones(self.ndofs)
-        self.free_mask[self.bc_dofs] = 0.0
-
-        self.K = fpetsc.create_matrix(self.J_form)
-        self.r = fpetsc.create_vector(W)
-        self._u_dofs = np.asarray(self.V_to_W)
-        self.B = self._normal_constraints(normal_zero)
 
     def _normal_constraints(self, normal_zero) -> sp.csr_matrix:
         """Rows n . u(x_j) = 0 at every velocity node x_j on the given flat planes (the nodal
@@ -207,11 +189,6 @@ class FluidNS:
     def advance(self):
         """Accept the current iterate as v^n (start of a new step)."""
         self.w_n.x.array[:] = self.w.x.array
-
-    # -- algebra ------------------------------------------------------------------------------
-    def assemble(self):
-        """Jacobian and residual at the current iterate (:func:`assemble_block`)."""
-        return assemble_block(self.K, self.r, self.J_form, self.F_form, self.bcs, self.bc_dofs)
 
     # -- post-processing (forms compiled on first use, then cached) ------------------------------
     def _form(self, key, make):

@@ -39,7 +39,7 @@ displacement), below ``rtol`` (1e-5, the seed's value), or an absolute residual 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -89,7 +89,6 @@ class MonolithicValve:
         self.ncpl = coupling.nrows
         self.nl = self.ncpl + self.nb
         self.lam = np.zeros(self.nl)
-        self.history: list[StepInfo] = []
         self._Df = sp.diags(fluid.free_mask)
         self._Ds = sp.diags(leaflets.free_mask * leaflets.disp_mask)
         self.C_s = (coupling.C_s @ self._Ds).tocsr()
@@ -201,7 +200,6 @@ class MonolithicValve:
             raise RuntimeError(f"Newton did not converge at t={t_new:.4g} (|R|={res:.3e}; "
                                f"last |R|/du/dd: {tail})")
         self.leaflets.accept(self.dt)
-        self.history.append(info)
         return info
 
     def set_dt(self, dt: float):

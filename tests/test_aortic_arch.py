@@ -6,8 +6,6 @@ the thick-cylinder (Lame) radial displacement."""
 from __future__ import annotations
 
 import math
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -12,7 +12,8 @@ U_peak = Re_peak nu / D, a flat profile as in the seed.
 Outlet p = 0 (gauge), zero-gradient velocity (inletOutlet). The wall is the coupled patch.
 
 Mesh motion: the seed's distortion-stiffened pseudo-elastic mesh (seed 001, Eqs. 26-32) with
-n = 2 through ``mesh_motion.settings.from_section`` (``motion = {method = "seed", n = 2}``).
+n = 2 through ``mesh_motion.settings.from_section`` (the case file's
+``[participants.fluid] mesh_motion = {method = "seed", n = 2}``, also the default here).
 """
 
 from __future__ import annotations
@@ -63,8 +64,8 @@ def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: 
              pulsatile: bool = False, cycles: int = 3, motion: dict | None = None, **kw) -> Path:
     """Case-file generator (``[participants.fluid] generator``): steady plug inflow at ``Re``
     after the ramp, or (``pulsatile``) the ADAN56 aortic-root waveform (waveform.py) over
-    ``cycles`` periods with ``Re`` at peak; ``motion`` is a mesh-motion section
-    (mesh_motion.settings)."""
+    ``cycles`` periods with ``Re`` at peak; ``motion`` is the fluid's mesh-motion table
+    (mesh_motion.settings), which the participant passes on."""
     if not dt:
         raise ValueError("the fluid table needs dt (the coupling window size)")
     if pulsatile:

@@ -59,17 +59,15 @@ class ArchObserver(Observer):
     meshes: the average and the standard deviation are both kept)."""
 
     def __init__(self, run, end: float, average: float = 0.25, sample_times: dict | None = None):
-        self.run = run
         self.sample_times = dict(sample_times or {})     # name -> time: a snapshot at that instant
         self._below: dict = {}                            # name -> the snapshot of the window before it
         self.instants: dict = {}
-        self.end = end
         self.t_avg = end * (1.0 - average)
         self.solid = run.participants["solid"]
         fl = run.participants["fluid"]
-        self.fpts = run.meshes["fluid"][fl.writes["Force"]].points
-        self.er = ARCH.frame(self.fpts)[1]
-        self.asc = (self.fpts[:, 0] < ARCH.Rc) & (self.fpts[:, 2] <= ARCH.L_a)
+        fpts = run.meshes["fluid"][fl.writes["Force"]].points
+        self.er = ARCH.frame(fpts)[1]
+        self.asc = (fpts[:, 0] < ARCH.Rc) & (fpts[:, 2] <= ARCH.L_a)
         spts = run.meshes["solid"][self.solid.writes["Displacement"]].points
         self.band = (spts[:, 0] < ARCH.Rc) & (spts[:, 2] > 0.015) & (spts[:, 2] < 0.025)
         self.er_s = ARCH.frame(spts[self.band])[1]

@@ -28,10 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
+from cases import bench_tools
+
 from . import model
 from . import params as P
 
-OUT = Path(__file__).resolve().parents[2] / "build" / "bench"
+OUT = bench_tools.BENCH
 DEFAULT_PER_SIDE = 2
 DEFAULT_PAIR = "crouzeix_raviart"
 
@@ -174,10 +176,7 @@ def moving_valve_density(level: P.Level, dt: float, t_end: float, per_side_list,
 
 
 def plot(runs: list[dict], path: Path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, ax = bench_tools.pyplot().subplots(1, 2, figsize=(11, 4.2))
     for s in runs:
         data = np.genfromtxt(OUT / "valve2d_runs" / f"{s['tag']}.csv", delimiter=",", names=True)
         lab = f"{s['level']} dt={s['dt']:g}"
@@ -193,12 +192,10 @@ def plot(runs: list[dict], path: Path):
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    bench_tools.save_figure(fig, path, dpi=130)
 
 
-def main(argv=None):
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="also the fine level")
     ap.add_argument("--levels", default=None, help="comma list of levels (default: coarse)")
@@ -216,7 +213,53 @@ def main(argv=None):
                     help="only make the runs (per-run files), do not touch valve2d.*")
     ap.add_argument("--no-study", action="store_true", help="skip the density studies")
     ap.add_argument("--study", action="store_true", help="only the density studies")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def level_runs(args, levels: list[str], dts: list[float], result: dict) -> None:
+    """The runs of every level and dt into ``result["runs"]`` (a finished run with the same
+    settings reused with ``--reuse`` / ``--reuse-only``; missing ones listed with the latter)."""
+    for lev in levels:
+        for dt in dts:
+            tag = f"{lev}_dt{dt:g}"
+            old = OUT / "valve2d_runs" / f"{tag}.json"
+            s = json.loads(old.read_text()) if ((args.reuse or args.reuse_only) and old.exists()) else None
+            if s is None or s["t_end"] != args.t_end or s["per_side"] != args.per_side \
+                    or s["h_near"] != P.LEVELS[lev].h_near or s.get("fluid_pair") != args.pair:
+                if args.reuse_only:
+                    result.setdefault("missing_runs", []).append(tag)
+                    continue
+                s = run(P.LEVELS[lev], dt, args.t_end, args.per_side, tag, pair=args.pair)
+            else:
+                s["reused"] = True
+            result["runs"].append(s)
+            print(json.dumps({k: s[k] for k in ("tag", "wall_seconds", "dofs",
+                                                 "newton_iterations_per_step")}))
+
+
+def write_tip_csv(tag: str) -> None:
+    """build/bench/valve2d.csv: time, tip_x, tip_y of run ``tag``."""
+    data = np.genfromtxt(OUT / "valve2d_runs" / f"{tag}.csv", delimiter=",", names=True)
+    with open(OUT / "valve2d.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["time", "tip_x", "tip_y"])
+        for r in data:
+            w.writerow([f"{r['time']:.6g}", f"{r['tip_x']:.8g}", f"{r['tip_y']:.8g}"])
+
+
+def density_study() -> dict:
+    """The three control-point density studies on the coarse level (module docstring)."""
+    lev = P.LEVELS["coarse"]
+    return dict(
+        closed_valve=[closed_valve_leakage(lev, m, pair=pr) for pr in ("crouzeix_raviart", "taylor_hood")
+                      for m in (1, 2, 3)],
+        held_open_valve=held_open_valve(lev, (1, 2, 3)),
+        moving_valve_first_0p4s=moving_valve_density(lev, 0.02, 0.4, (1, 2, 3)),
+    )
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
     OUT.mkdir(parents=True, exist_ok=True)
     levels = args.levels.split(",") if args.levels else (["coarse", "fine"] if args.full else ["coarse"])
     dts = [float(d) for d in args.dts.split(",")]
@@ -228,41 +271,14 @@ def main(argv=None):
                   tip="centre of the top leaflet's free end, reference (1.9894, 0.91)",
                   runs=[])
     if not args.study:
-        for lev in levels:
-            for dt in dts:
-                tag = f"{lev}_dt{dt:g}"
-                old = OUT / "valve2d_runs" / f"{tag}.json"
-                s = json.loads(old.read_text()) if ((args.reuse or args.reuse_only) and old.exists()) else None
-                if s is None or s["t_end"] != args.t_end or s["per_side"] != args.per_side \
-                        or s["h_near"] != P.LEVELS[lev].h_near or s.get("fluid_pair") != args.pair:
-                    if args.reuse_only:
-                        result.setdefault("missing_runs", []).append(tag)
-                        continue
-                    s = run(P.LEVELS[lev], dt, args.t_end, args.per_side, tag, pair=args.pair)
-                else:
-                    s["reused"] = True
-                result["runs"].append(s)
-                print(json.dumps({k: s[k] for k in ("tag", "wall_seconds", "dofs",
-                                                     "newton_iterations_per_step")}))
+        level_runs(args, levels, dts, result)
         if args.runs_only:
             return
-        best = result["runs"][-1]
-        data = np.genfromtxt(OUT / "valve2d_runs" / f"{best['tag']}.csv", delimiter=",", names=True)
-        with open(OUT / "valve2d.csv", "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(["time", "tip_x", "tip_y"])
-            for r in data:
-                w.writerow([f"{r['time']:.6g}", f"{r['tip_x']:.8g}", f"{r['tip_y']:.8g}"])
-        result["csv_from"] = best["tag"]
+        result["csv_from"] = result["runs"][-1]["tag"]
+        write_tip_csv(result["csv_from"])
         plot(result["runs"], OUT / "valve2d.png")
     if (args.study or not args.no_study) and not args.reuse_only:
-        lev = P.LEVELS["coarse"]
-        result["density_study"] = dict(
-            closed_valve=[closed_valve_leakage(lev, m, pair=pr) for pr in ("crouzeix_raviart", "taylor_hood")
-                          for m in (1, 2, 3)],
-            held_open_valve=held_open_valve(lev, (1, 2, 3)),
-            moving_valve_first_0p4s=moving_valve_density(lev, 0.02, 0.4, (1, 2, 3)),
-        )
+        result["density_study"] = density_study()
     elif (OUT / "valve2d.json").exists():  # keep an earlier study when only runs are (re)made
         prev = json.loads((OUT / "valve2d.json").read_text())
         if "density_study" in prev:

@@ -10,7 +10,7 @@ neo-Hookean model (plane strain) of ``solid_fenicsx.valve.leaflet``, not seed 00
 incompressible Eq. (2).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 

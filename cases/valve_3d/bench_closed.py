@@ -1,7 +1,7 @@
 """Flow through the closed 3-D valve, measured with the leaflet held shut.
 
-    python -m cases.valve_3d.closed                  # Stokes density study + Navier-Stokes at -400 Pa
-    python -m cases.valve_3d.closed --per-side 1 2   # fewer densities
+    python -m cases.valve_3d.bench_closed            # Stokes density study + Navier-Stokes at -400 Pa
+    python -m cases.valve_3d.bench_closed --per-side 1 2   # fewer densities
 
 The moving valve of bench.py, with Taylor-Hood, never seals (docs/valve.md): its orifice stops
 at 3-4 % of the valve area with a large backflow. This study measures the leak of the

@@ -53,7 +53,7 @@ QUALITY_KEYS = {"min_volume_ratio": "minVolumeRatio", "min_determinant": "minDet
 # sum|b - A xavg|; distance-weighted diffusivities put huge coefficients next to the walls, the
 # normalisation becomes huge and PCG "converges" after 1-3 sweeps at any absolute tolerance
 # (docs/decisions.md). A floor of sweeps (minIter) makes the solve real; the value below was
-# measured on the flap mesh (docs/mesh_motion.md, "Linear solver").
+# measured on the flap mesh (docs/results/mesh_motion.md, "Linear-solver tolerance").
 MIN_ITER = 200
 
 

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import sys
 
-from cases import runner
+from cases import bench_tools
 from cases.perpendicular_flap import post
 from coupler import cli
 
-CASE = runner.ROOT / "cases" / "perpendicular_flap" / "case.toml"
+CASE = bench_tools.ROOT / "cases" / "perpendicular_flap" / "case.toml"
 
 
 def main() -> int:

@@ -208,7 +208,7 @@ def main(argv=None) -> int:
     M.wall_mesh(res)
     runs = run_plan(args, res)
     if args.merge:
-        old = runner.BENCH / f"arch_{res}.json"
+        old = bench_tools.BENCH / f"arch_{res}.json"
         if old.exists():
             runs = {**json.loads(old.read_text())["runs"], **runs}
     return report(runs, res, plan.compare_windows(args.coarse), t_all)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cases import bench_tools, runner
+from cases import bench_tools
 
 from . import post
 from .findings import profiles
@@ -19,7 +19,7 @@ from .plan import ARCH
 def write_tables(runs: dict, tag: str) -> list[Path]:
     """arch_<tag>_along_<run>[_<instant>].csv (the along-arch means) and ..._profiles_... (the
     through-wall profiles) of every sample of every run."""
-    runner.BENCH.mkdir(parents=True, exist_ok=True)
+    bench_tools.BENCH.mkdir(parents=True, exist_ok=True)
     paths = []
     items = []
     for key, r in runs.items():
@@ -27,7 +27,7 @@ def write_tables(runs: dict, tag: str) -> list[Path]:
             if s and "along" in s and "profiles" in s:
                 items.append((key if inst == "end" else f"{key}_{inst}", s))
     for key, s in items:
-        p = runner.BENCH / f"arch_{tag}_along_{key}.csv"
+        p = bench_tools.BENCH / f"arch_{tag}_along_{key}.csv"
         a = s["along"]
         with open(p, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -35,7 +35,7 @@ def write_tables(runs: dict, tag: str) -> list[Path]:
             for i in range(len(a["alpha"])):
                 w.writerow([a["alpha"][i]] + [repr(float(a[c][i])) for c in post.COMPONENTS])
         paths.append(p)
-        p = runner.BENCH / f"arch_{tag}_profiles_{key}.csv"
+        p = bench_tools.BENCH / f"arch_{tag}_profiles_{key}.csv"
         pr = s["profiles"]
         with open(p, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -80,7 +80,7 @@ def steady_along_figure(runs: dict, tag: str) -> list[Path]:
     axs[0, 0].legend(fontsize=8)
     fig.suptitle("Fig. 3 (this framework): mean stresses of the outer wall along the arch, steady inflow\n"
                  "(time average over the last quarter of each run; band: +- one standard deviation in time)", fontsize=10)
-    return [bench_tools.save_figure(fig, runner.BENCH / f"arch_{tag}_fig3_steady_along.png", dpi=110)]
+    return [bench_tools.save_figure(fig, bench_tools.BENCH / f"arch_{tag}_fig3_steady_along.png", dpi=110)]
 
 
 def pulsatile_along_figures(runs: dict, tag: str) -> list[Path]:
@@ -98,7 +98,7 @@ def pulsatile_along_figures(runs: dict, tag: str) -> list[Path]:
             _along_axes(ax, c)
         axs[0, 0].legend(fontsize=7)
         fig.suptitle(f"Fig. 4 (this framework): mean stresses of the outer wall along the arch, pulsatile, {r['wall']}, third cycle")
-        paths.append(bench_tools.save_figure(fig, runner.BENCH / f"arch_{tag}_fig4_{k}.png", dpi=110))
+        paths.append(bench_tools.save_figure(fig, bench_tools.BENCH / f"arch_{tag}_fig4_{k}.png", dpi=110))
     return paths
 
 
@@ -137,7 +137,7 @@ def profile_figures(runs: dict, tag: str) -> list[Path]:
             axr[0].set_ylabel(f"sigma_{c} [kPa]")
             axr[0].legend(fontsize=8)
         fig.suptitle(f"Fig. {num} (this framework): {post.SEED_NAMES[c]} stress across the wall, {what}")
-        paths.append(bench_tools.save_figure(fig, runner.BENCH / f"arch_{tag}_fig{num}_profile_{c}.png", dpi=110))
+        paths.append(bench_tools.save_figure(fig, bench_tools.BENCH / f"arch_{tag}_fig{num}_profile_{c}.png", dpi=110))
     return paths
 
 
@@ -156,4 +156,4 @@ def study_figure(data: list[dict], keys: list[str]) -> Path:
             ax.set_ylabel("kPa")
             ax.grid(True, alpha=0.3)
             ax.legend(fontsize=8)
-    return bench_tools.save_figure(fig, runner.BENCH / "arch_study_along.png", dpi=100)
+    return bench_tools.save_figure(fig, bench_tools.BENCH / "arch_study_along.png", dpi=100)

@@ -120,8 +120,8 @@ def main(argv=None) -> int:
            "rows": [{k: v for k, v in r.items() if k != "series"} for r in rows]}
     runner.write_csv("tube", main_row["series"])
     p = runner.write_json("tube", out)
-    plot(rows, runner.BENCH / "tube.png")
-    print(f"wrote {p}, {runner.BENCH / 'tube.csv'}, {runner.BENCH / 'tube.png'}")
+    plot(rows, bench_tools.BENCH / "tube.png")
+    print(f"wrote {p}, {bench_tools.BENCH / 'tube.csv'}, {bench_tools.BENCH / 'tube.png'}")
     return 0
 
 

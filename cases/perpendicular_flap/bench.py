@@ -110,8 +110,8 @@ def main(argv=None) -> int:
     print("coupled run, where the time goes: " + ", ".join(f"{k} {v:.1f} s" for k, v in c.times.items()))
     runner.write_csv("flap", {"time": tip["time"], "tip_dx": tip["tip_x"], "tip_dy": tip["tip_y"]})
     p = runner.write_json("flap", out)
-    plot_tip(tip, runner.BENCH / "flap.png")
-    print(f"wrote {p}, {runner.BENCH / 'flap.csv'}, {runner.BENCH / 'flap.png'}")
+    plot_tip(tip, bench_tools.BENCH / "flap.png")
+    print(f"wrote {p}, {bench_tools.BENCH / 'flap.csv'}, {bench_tools.BENCH / 'flap.png'}")
     return 0
 
 

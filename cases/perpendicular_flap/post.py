@@ -10,7 +10,7 @@ from pathlib import Path
 from cases import bench_tools, runner
 from cases.series import first_peak
 
-RUN = runner.ROOT / "build" / "runs" / "perpendicular_flap"
+RUN = bench_tools.ROOT / "build" / "runs" / "perpendicular_flap"
 
 
 def plot_tip(tip: dict, path: Path, title: str = "Perpendicular flap: tip x-displacement") -> Path:
@@ -26,7 +26,7 @@ def plot_tip(tip: dict, path: Path, title: str = "Perpendicular flap: tip x-disp
 
 def main(argv=None) -> int:
     tip = runner.read_csv(RUN / "watch_tip.csv")
-    out = plot_tip(tip, runner.ROOT / "build" / "main_job.png")
+    out = plot_tip(tip, bench_tools.ROOT / "build" / "main_job.png")
     peak, t = first_peak(tip["time"], tip["tip_x"])
     print(f"tip x-displacement: first peak {peak:.5f} m at t = {t:.3f} s, "
           f"last {tip['tip_x'][-1]:.5f} m at t = {tip['time'][-1]:.2f} s")

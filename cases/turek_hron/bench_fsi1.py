@@ -60,8 +60,8 @@ def main(argv=None) -> int:
     runner.write_csv("fsi1", fine)
     levels = [{k: v for k, v in r.items() if k != "series"} for r in rows]
     p = runner.write_json("fsi1", {"reference": REF, "end_time": args.end, "levels": levels})
-    plot(levels, runner.BENCH / "fsi1.png")
-    print(f"wrote {p}, {runner.BENCH / 'fsi1.csv'}, {runner.BENCH / 'fsi1.png'}")
+    plot(levels, bench_tools.BENCH / "fsi1.png")
+    print(f"wrote {p}, {bench_tools.BENCH / 'fsi1.csv'}, {bench_tools.BENCH / 'fsi1.png'}")
     return 0
 
 

@@ -68,7 +68,7 @@ def main(argv=None) -> int:
 def collect(names: list[str]) -> int:
     """fsi3.json from per-level results: the finest level's statistics at the top, every level
     (coarse to fine) under 'levels', and the table of all of them."""
-    levels = [json.loads((runner.BENCH / f"{n}.json").read_text()) for n in names]
+    levels = [json.loads((bench_tools.BENCH / f"{n}.json").read_text()) for n in names]
     rows = []
     for lv in levels:
         row = {"level": lv["level"], "cells": lv["cells"], "iters_mean": lv["iters_mean"], "wall_s": lv["wall_s"]}
@@ -130,8 +130,8 @@ def analyse(out: Path, args, failure: str | None) -> int:
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
-    plot(series, t_from, runner.BENCH / f"{args.name}.png", f"Turek-Hron FSI3, level {args.level:g} ({ncell} cells)")
-    print(f"wrote {p}, {runner.BENCH / (args.name + '.csv')}, {runner.BENCH / (args.name + '.png')}")
+    plot(series, t_from, bench_tools.BENCH / f"{args.name}.png", f"Turek-Hron FSI3, level {args.level:g} ({ncell} cells)")
+    print(f"wrote {p}, {bench_tools.BENCH / (args.name + '.csv')}, {bench_tools.BENCH / (args.name + '.png')}")
     return 0 if failure is None else 1
 
 

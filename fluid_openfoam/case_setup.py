@@ -25,6 +25,7 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import solver_settings
 from .foam_dict import Raw, write_dict
 
 ROLES = ("inlet", "inlet_p", "outlet", "wall", "coupled", "slip", "empty", "symmetry")
@@ -68,6 +69,10 @@ class FluidCase:
     u_tolerance: float = 1e-9
     motion: dict | None = None                 # None: static mesh; else dynamicMeshDict content
     motion_tolerance: float = 1e-9
+    # the case file's [participants.<name>.solvers] table (fluid_openfoam/solver_settings.py):
+    # per-field settings over the ones above; {} writes them unchanged
+    solvers: dict = field(default_factory=dict)
+    consistent: bool | None = None             # PIMPLE consistent (SIMPLEC); None: not written
     moving_patches_slip: tuple[str, ...] = ()  # walls whose mesh points may slide
     monitor_patches: tuple[str, ...] = ()      # rigid walls whose total force is reported
     # mesh-quality guard thresholds (mesh_motion/settings.py QUALITY_KEYS, e.g.
@@ -86,6 +91,9 @@ class FluidCase:
                 raise ValueError(f"patch {name!r}: unknown role {role!r} (one of {', '.join(ROLES)})")
         if self.ddt not in ("Euler", "backward", "CrankNicolson 0.9"):
             raise ValueError(f"ddt: {self.ddt!r} is not Euler or backward")
+        self.solvers = solver_settings.check(self.solvers)
+        if not self.moving and any(f.startswith("cellDisplacement") for f in self.solvers):
+            raise ValueError("solvers: cellDisplacement settings for a static mesh (motion is None)")
 
     @property
     def moving(self) -> bool:
@@ -166,6 +174,39 @@ def coupler_function(address: str, case: FluidCase, adapter_lib: Path) -> dict:
     }
 
 
+def default_solvers(case: FluidCase) -> dict:
+    """The generator's linear solvers of p, U and (a moving mesh) cellDisplacement."""
+    psolver = ({"solver": "GAMG", "smoother": "DIC", "cacheAgglomeration": case.gamg_cache} if case.p_solver == "GAMG"
+               else {"solver": "PCG", "preconditioner": "DIC"})
+    out = {"p": {**psolver, "tolerance": case.p_tolerance, "relTol": 0.0},
+           "U": {"solver": "PBiCGStab", "preconditioner": "DILU", "tolerance": case.u_tolerance, "relTol": 0.0}}
+    if case.moving:
+        # minIter: with inverseDistance the first residual is normalised by huge wall
+        # coefficients and PCG would stop after one sweep (docs/decisions.md). Measured on the
+        # flap mesh (docs/mesh_motion.md, "Linear solver"): minIter 3 leaves 0.12 m error in the
+        # points at 0.3 m tip deflection, 50 leave 1e-8 m, 100 and more match a 4000-sweep
+        # reference exactly. 200 here (mesh_motion.settings.linear_solver is the same).
+        out["cellDisplacement"] = {"solver": "PCG", "preconditioner": "DIC",
+                                   "tolerance": case.motion_tolerance, "relTol": 0.0,
+                                   "minIter": 200, "maxIter": 5000}
+    return out
+
+
+def fv_solvers(case: FluidCase) -> dict:
+    """fvSolution's ``solvers``: the defaults with the case's ``solvers`` table applied
+    (fluid_openfoam/solver_settings.py: which dictionary pimpleFoam reads when)."""
+    return solver_settings.fv_solvers(default_solvers(case), case.solvers, case.gamg_cache)
+
+
+def pimple(case: FluidCase) -> dict:
+    out = {"nOuterCorrectors": case.n_outer, "nCorrectors": case.n_correctors,
+           "nNonOrthogonalCorrectors": case.n_nonorth, "correctPhi": case.moving,
+           "moveMeshOuterCorrectors": False, "momentumPredictor": True}
+    if case.consistent is not None:
+        out["consistent"] = case.consistent
+    return out
+
+
 def write_system(case: FluidCase, d: Path, functions: dict) -> None:
     sysd = d / "system"
     write_dict(sysd / "controlDict", {
@@ -187,33 +228,7 @@ def write_system(case: FluidCase, d: Path, functions: dict) -> None:
         "interpolationSchemes": {"default": "linear"},
         "snGradSchemes": {"default": "corrected"},
     })
-    tight = {"tolerance": case.p_tolerance, "relTol": 0.0}
-    psolver = ({"solver": "GAMG", "smoother": "DIC", "cacheAgglomeration": case.gamg_cache} if case.p_solver == "GAMG"
-               else {"solver": "PCG", "preconditioner": "DIC"})
-    solvers = {
-        "p": {**psolver, **tight},
-        "pFinal": {**psolver, **tight},
-        "pcorr": {**psolver, **tight},
-        "pcorrFinal": {**psolver, **tight},
-        "U": {"solver": "PBiCGStab", "preconditioner": "DILU", "tolerance": case.u_tolerance, "relTol": 0.0},
-        "UFinal": {"solver": "PBiCGStab", "preconditioner": "DILU", "tolerance": case.u_tolerance, "relTol": 0.0},
-    }
-    if case.moving:
-        # minIter: with inverseDistance the first residual is normalised by huge wall
-        # coefficients and PCG would stop after one sweep (docs/decisions.md). Measured on the
-        # flap mesh (docs/mesh_motion.md, "Linear solver"): minIter 3 leaves 0.12 m error in the
-        # points at 0.3 m tip deflection, 50 leave 1e-8 m, 100 and more match a 4000-sweep
-        # reference exactly. 200 here (mesh_motion.settings.linear_solver is the same).
-        solvers["cellDisplacement"] = {"solver": "PCG", "preconditioner": "DIC",
-                                       "tolerance": case.motion_tolerance, "relTol": 0.0,
-                                       "minIter": 200, "maxIter": 5000}
-        solvers["cellDisplacementFinal"] = dict(solvers["cellDisplacement"])
-    write_dict(sysd / "fvSolution", {
-        "solvers": solvers,
-        "PIMPLE": {"nOuterCorrectors": case.n_outer, "nCorrectors": case.n_correctors,
-                   "nNonOrthogonalCorrectors": case.n_nonorth, "correctPhi": case.moving,
-                   "moveMeshOuterCorrectors": False, "momentumPredictor": True},
-    })
+    write_dict(sysd / "fvSolution", {"solvers": fv_solvers(case), "PIMPLE": pimple(case)})
     if case.n_procs > 1:
         write_dict(sysd / "decomposeParDict", {
             "numberOfSubdomains": case.n_procs, "method": "simple",

@@ -16,6 +16,8 @@ import inspect
 from coupler.schema import ConfigError, Key, Table, Where
 from mesh_motion import settings as motion
 
+from . import solver_settings as solvers
+
 __all__ = ["ConfigError", "SCHEMA", "validate"]
 
 
@@ -28,31 +30,55 @@ def _generator_function(target: str, where: Where):
 
 
 def _generator(values: dict, where: Where) -> None:
-    """The generator exists, and takes the mesh-motion table if one is given."""
+    """The generator exists, and takes the mesh-motion table and the solver settings if given."""
+    given = [k for k in ("mesh_motion", "solvers", "pimple") if values.get(k)]
     if not values["generator"]:
-        if "mesh_motion" in values:
-            raise where.at("mesh_motion").err("needs a generator that writes the case (key generator)")
+        if given:
+            raise where.at(given[0]).err("needs a generator that writes the case (key generator)")
         return
     fn = _generator_function(values["generator"], where.at("generator"))
-    if "mesh_motion" in values and "motion" not in inspect.signature(fn).parameters:
+    params = inspect.signature(fn).parameters
+    if "mesh_motion" in given and "motion" not in params:
         raise where.at("mesh_motion").err(
             f"generator {values['generator']!r} takes no mesh-motion table (it has no 'motion' parameter)")
+    if any(k in given for k in ("solvers", "pimple")) and \
+            not any(q.kind is inspect.Parameter.VAR_KEYWORD for q in params.values()):
+        raise where.at(given[-1]).err(f"generator {values['generator']!r} does not pass settings on to "
+                                      "FluidCase (it takes no **kw)")
+
+
+def _static_mesh(values: dict, where: Where) -> None:
+    """No motion-solver settings for a mesh that does not move."""
+    for f in values.get("solvers") or {}:
+        if f.startswith("cellDisplacement") and not values["moving"]:
+            raise where.at("solvers").at(f).err("the mesh does not move (moving = false)")
+
+
+# generator_params keys that have their own table (one way to give each setting)
+OWN_TABLES = {"motion": "the participant's table [participants.<name>.mesh_motion]",
+              "solvers": "the participant's table [participants.<name>.solvers]",
+              "p_solver": "participants.<name>.solvers.p.solver",
+              "p_tolerance": "participants.<name>.solvers.p.tolerance",
+              "u_tolerance": "participants.<name>.solvers.U.tolerance",
+              "motion_tolerance": "participants.<name>.solvers.cellDisplacement.tolerance",
+              **{field: f"participants.<name>.pimple.{key}" for key, field in solvers.PIMPLE_FIELDS.items()}}
 
 
 SCHEMA = Table({
     "work_dir": Key(kind=str, doc="the OpenFOAM case folder, relative to the working directory"),
     "generator": Key("", doc="'module:function' writing the case: f(work_dir, dt, n_procs, moving, "
                              "[motion,] **generator_params)"),
-    "generator_params": Key({}, table=Table(values=Key(None), fill=False, renamed={
-        "motion": "the participant's table [participants.<name>.mesh_motion]"})),
+    "generator_params": Key({}, table=Table(values=Key(None), fill=False, renamed=OWN_TABLES)),
     "mesh_motion": Key(None, table=motion.SCHEMA),
+    "solvers": Key({}, table=solvers.SOLVERS, doc="linear solvers per field (fluid_openfoam/solver_settings.py)"),
+    "pimple": Key({}, table=solvers.PIMPLE, doc="PIMPLE correctors and consistent"),
     "dt": Key(kind=float, unit="time", above=0.0, run="dt",
               doc="the window size the case is written for; a case file gives it once, as [run] dt"),
     "n_procs": Key(1, low=1),
     "two_d": Key(False, doc="one cell thick: forces per unit depth, no z displacement"),
     "moving": Key(True, doc="False: a static mesh (no dynamicMeshDict, nothing read)"),
     "address": Key("", doc="unix:/path or tcp:host:port (default: a socket in the case)"),
-}, title="participant type 'openfoam'", rules=(_generator,))
+}, title="participant type 'openfoam'", rules=(_generator, _static_mesh))
 
 
 def validate(table: dict, source: str = "<case>", key: str = "") -> dict:

@@ -87,6 +87,9 @@ class OpenFOAMParticipant(Participant):
             args = dict(p["generator_params"], dt=p["dt"], n_procs=p["n_procs"], moving=p["moving"])
             if p.get("mesh_motion") is not None:
                 args["motion"] = p["mesh_motion"]
+            if p["solvers"]:
+                args["solvers"] = p["solvers"]
+            args.update(fluid_config.solvers.pimple_arguments(p["pimple"]))
             obj.generator = (p["generator"], args)
         return obj
 

@@ -76,6 +76,7 @@ class Key:
     kind: type | tuple | None = None
     unit: str | None = None
     choices: tuple = ()
+    renamed: tuple = ()            # (old, new) value pairs: an old value is an error naming the new
     low: float | None = None       # value >= low
     above: float | None = None     # value > above
     high: float | None = None      # value <= high
@@ -114,6 +115,9 @@ class Key:
         return value
 
     def _check_range(self, value, where: Where) -> None:
+        for old, new in self.renamed:
+            if value == old:
+                raise where.err(f"{old!r} is renamed: use {new!r}")
         if self.choices and value not in self.choices:
             raise where.err(f"{value!r} is not one of: {', '.join(map(str, self.choices))}")
         if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -6,32 +6,29 @@ the section is the fluid participant's ``[participants.fluid.mesh_motion]`` tabl
 
 A section, e.g. ``[participants.fluid.mesh_motion]`` in a case TOML::
 
-    method    = "seed"          # uniform | inverseDistance | quadraticInverseDistance | seed
-    n         = 2               # seed only: stiffening exponent of seed 001 Eq. 27, 0..10
-    measure   = "shape"         # seed only: distortion Phi of Eq. 26, "shape" (mu V0/V) | "volume" (V0/V)
-    base      = "uniform"       # seed only: the diffusivity E^0 is taken from (see below)
+    method    = "distortionStiffened"   # uniform | inverseDistance | quadraticInverseDistance
+                                      # | distortionStiffened
+    n         = 2               # distortionStiffened only: stiffening exponent (arch paper Eq. 27), 0..10
+    measure   = "shape"         # distortionStiffened only: distortion Phi of Eq. 26, "shape" (mu V0/V) | "volume" (V0/V)
+    base      = "uniform"       # distortionStiffened only: the diffusivity E^0 is taken from (see below)
     patches   = ["flap"]        # distance-based diffusivities: the moving walls
     solver    = "elastic"       # laplacian (displacementLaplacian) | elastic (displacementSBRStress);
-                                # default elastic for seed (Eq. 28), laplacian otherwise
-    tolerance = 1e-10           # cellDisplacement linear-solver tolerance (really reached, see
-                                # LINEAR_SOLVER below)
+                                # default elastic for distortionStiffened (Eq. 28), laplacian otherwise
 
-    [participants.fluid.mesh_motion.quality]   # the guard's thresholds (mesh_motion.guard)
-    min_volume_ratio = 0.05
-    min_determinant  = 0.001
-    max_non_orthogonality = 80
-    max_skewness     = 4
+The motion's linear-solver tolerance is the fluid's ``solvers.cellDisplacement`` table, and the
+mesh-quality guard's thresholds are the fluid generator's ``mesh_quality`` (``FluidCase``); both
+old keys of this table (``tolerance``, ``quality``) are errors naming those places.
 
-``method = "seed"`` is the distortion-stiffened pseudo-elastic mesh of seed 001 (CMD,
-Eqs. 26-32): diffusivity ``distortionStiffened n <measure> <base>`` from libfsiMeshMotion.so, where the cell
+``method = "distortionStiffened"`` is the distortion-stiffened pseudo-elastic mesh of the
+aortic-arch paper (docs/references.md section 7; CMD, Eqs. 26-32): diffusivity ``distortionStiffened n <measure> <base>`` from libfsiMeshMotion.so, where the cell
 modulus is E = E^0 (V^0/V)^n (Eqs. 26-27) and E^0 is the base diffusivity (``uniform``: the
-seed's constant E^0; ``inverseDistance``/``quadraticInverseDistance``: E^0 graded from
+paper's constant E^0; ``inverseDistance``/``quadraticInverseDistance``: E^0 graded from
 ``patches``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from coupler.schema import ConfigError, Key, Table, Where
@@ -42,7 +39,8 @@ __all__ = ["ConfigError", "SCHEMA", "parse", "parse_quality", "from_section", "m
 ROOT = Path(__file__).resolve().parents[1]
 MOTION_LIB = ROOT / "build" / "lib" / "libfsiMeshMotion.so"
 
-METHODS = ("uniform", "inverseDistance", "quadraticInverseDistance", "seed")
+STIFFENED = "distortionStiffened"
+METHODS = ("uniform", "inverseDistance", "quadraticInverseDistance", STIFFENED)
 MEASURES = ("shape", "volume")
 BASES = ("uniform", "inverseDistance", "quadraticInverseDistance")
 SOLVERS = {"laplacian": "displacementLaplacian", "elastic": "displacementSBRStress"}
@@ -76,21 +74,19 @@ class MotionSpec:
     measure: str = "shape"
     base: str = "uniform"
     patches: tuple[str, ...] = ()
-    solver: str = "laplacian"   # parse() picks "elastic" for method seed
-    tolerance: float = 1e-10
-    quality: Quality = field(default_factory=Quality)
+    solver: str = "laplacian"   # parse() picks "elastic" for the distortion-stiffened method
 
 
-def _seed_only(values: dict, where: Where) -> None:
-    if values["method"] != "seed":
+def _stiffened_only(values: dict, where: Where) -> None:
+    if values["method"] != STIFFENED:
         for k in ("n", "measure", "base"):
             if k in values:
-                raise where.at(k).err('only applies to method = "seed"')
+                raise where.at(k).err(f'only applies to method = "{STIFFENED}"')
 
 
 def _distance_patches(values: dict, where: Where) -> None:
     distance = values["method"] in ("inverseDistance", "quadraticInverseDistance") or \
-        (values["method"] == "seed" and values.get("base", "uniform") != "uniform")
+        (values["method"] == STIFFENED and values.get("base", "uniform") != "uniform")
     if distance and not values["patches"]:
         raise where.at("patches").err("required for a distance-based diffusivity (the moving walls)")
 
@@ -104,15 +100,15 @@ QUALITY = Table({
 
 # Defaults of n, measure, base and solver depend on the method: parse() applies them.
 SCHEMA = Table({
-    "method": Key(kind=str, choices=METHODS),
-    "n": Key(None, kind=float, low=0.0, high=10.0, doc="stiffening exponent of seed 001 Eq. 27"),
+    "method": Key(kind=str, choices=METHODS, renamed=(("seed", STIFFENED),)),
+    "n": Key(None, kind=float, low=0.0, high=10.0, doc="stiffening exponent of the arch paper's Eq. 27"),
     "measure": Key(None, kind=str, choices=MEASURES),
     "base": Key(None, kind=str, choices=BASES),
     "patches": Key([], items=Key(kind=str)),
     "solver": Key(None, kind=str, choices=tuple(SOLVERS)),
-    "tolerance": Key(1e-10, low=1e-16, high=1e-3),
-    "quality": Key({}, table=QUALITY),
-}, title="mesh motion", rules=(_seed_only, _distance_patches))
+}, title="mesh motion", rules=(_stiffened_only, _distance_patches),
+   renamed={"tolerance": "the fluid's solvers.cellDisplacement.tolerance",
+            "quality": "the fluid generator's mesh_quality"})
 
 
 def parse(section: dict, source: str = "<case file>", mesh_patches=None, key: str = "mesh_motion") -> MotionSpec:
@@ -125,10 +121,10 @@ def parse(section: dict, source: str = "<case file>", mesh_patches=None, key: st
         for p in v["patches"]:
             if p not in mesh_patches:
                 raise where.at("patches").err(f"no patch {p!r} in the mesh (patches: {', '.join(mesh_patches)})")
-    # the seed's mesh is an elastostatic body (Eq. 28): linear-elastic solver by default
-    solver = v.get("solver") or ("elastic" if v["method"] == "seed" else "laplacian")
+    # the distortion-stiffened mesh is an elastostatic body (Eq. 28): linear-elastic solver by default
+    solver = v.get("solver") or ("elastic" if v["method"] == STIFFENED else "laplacian")
     return MotionSpec(v["method"], v.get("n", 2.0), v.get("measure", "shape"), v.get("base", "uniform"),
-                      tuple(v["patches"]), solver, v["tolerance"], Quality(**v["quality"]))
+                      tuple(v["patches"]), solver)
 
 
 def parse_quality(sec: dict, source: str, key: str = "quality") -> Quality:
@@ -145,8 +141,8 @@ def _diffusivity_words(kind: str, patches: tuple[str, ...]) -> str:
 
 
 def diffusivity(spec: MotionSpec) -> str:
-    """The ``diffusivity`` entry: stock ones, or the seed's ``distortionStiffened n base``."""
-    if spec.method == "seed":
+    """The ``diffusivity`` entry: stock ones, or ``distortionStiffened n measure base``."""
+    if spec.method == STIFFENED:
         return f"distortionStiffened {spec.n!r} {spec.measure} {_diffusivity_words(spec.base, spec.patches)}"
     return _diffusivity_words(spec.method, spec.patches)
 
@@ -154,7 +150,7 @@ def diffusivity(spec: MotionSpec) -> str:
 def motion_dict(spec: MotionSpec, lib: Path = MOTION_LIB) -> dict:
     """dynamicMeshDict entries (without ``dynamicFvMesh``, which FluidCase adds)."""
     libs = ["libfvMotionSolvers.so"]
-    if spec.method == "seed":
+    if spec.method == STIFFENED:
         libs.append(str(lib))
     solver = SOLVERS[spec.solver]
     return {"motionSolverLibs": libs, "solver": solver,

@@ -50,15 +50,17 @@ def test_stiffening_law():
 @pytest.mark.parametrize("section, message", [
     ({}, "mesh_motion.method: missing required key"),
     ({"method": "laplace"}, "mesh_motion.method: 'laplace' is not one of"),
-    ({"method": "seed", "nn": 2}, "mesh_motion.nn: unknown key"),
-    ({"method": "seed", "n": 11}, "mesh_motion.n: must be <= 10"),
-    ({"method": "seed", "n": "2"}, "mesh_motion.n: must be a number"),
+    ({"method": "distortionStiffened", "nn": 2}, "mesh_motion.nn: unknown key"),
+    ({"method": "distortionStiffened", "n": 11}, "mesh_motion.n: must be <= 10"),
+    ({"method": "distortionStiffened", "n": "2"}, "mesh_motion.n: must be a number"),
     ({"method": "uniform", "n": 2}, "mesh_motion.n: only applies"),
-    ({"method": "seed", "measure": "jacobian"}, "mesh_motion.measure: 'jacobian' is not one of"),
+    ({"method": "distortionStiffened", "measure": "jacobian"}, "mesh_motion.measure: 'jacobian' is not one of"),
     ({"method": "inverseDistance"}, "mesh_motion.patches: required"),
     ({"method": "inverseDistance", "patches": ["flapp"]}, "no patch 'flapp'"),
-    ({"method": "seed", "solver": "fem"}, "mesh_motion.solver: 'fem' is not one of"),
-    ({"method": "seed", "quality": {"max_skew": 4}}, "mesh_motion.quality.max_skew: unknown key"),
+    ({"method": "distortionStiffened", "solver": "fem"}, "mesh_motion.solver: 'fem' is not one of"),
+    ({"method": "seed"}, "mesh_motion.method: 'seed' is renamed: use 'distortionStiffened'"),
+    ({"method": "uniform", "tolerance": 1e-8}, "mesh_motion.tolerance: renamed: give it as the fluid's solvers.cellDisplacement"),
+    ({"method": "uniform", "quality": {"max_skewness": 4}}, "mesh_motion.quality: renamed: give it as the fluid generator's mesh_quality"),
 ])
 def test_settings_validation_names_the_key(section, message):
     with pytest.raises(ConfigError, match=message) as exc:
@@ -67,7 +69,7 @@ def test_settings_validation_names_the_key(section, message):
 
 
 def test_settings_dynamic_mesh_dict():
-    d = settings.from_section({"method": "seed", "n": 2}, "case.toml")
+    d = settings.from_section({"method": "distortionStiffened", "n": 2}, "case.toml")
     assert d["solver"] == "displacementSBRStress"
     assert d["motionSolverLibs"] == ["libfvMotionSolvers.so", str(settings.MOTION_LIB)]
     assert d["displacementSBRStressCoeffs"]["diffusivity"] == "distortionStiffened 2.0 shape uniform"
@@ -95,18 +97,18 @@ def _push(mesh, work, section, tip=0.2, steps=10, quality=settings.Quality()):
                 Bending("flap", tip / steps, steps))
 
 
-def test_seed_n2_keeps_cells_larger_than_uniform(coarse_flap, tmp_path):
+def test_stiffened_n2_keeps_cells_larger_than_uniform(coarse_flap, tmp_path):
     uni = _push(coarse_flap, tmp_path / "uniform", {"method": "uniform"})
-    seed = _push(coarse_flap, tmp_path / "seed", {"method": "seed", "n": 2})
+    seed = _push(coarse_flap, tmp_path / "seed", {"method": "distortionStiffened", "n": 2})
     assert len(uni.rows) == len(seed.rows) == 10 and uni.first_bad is None and seed.first_bad is None
     u, s = uni.rows[-1]["minVolRatio"], seed.rows[-1]["minVolRatio"]
     assert 0 < u < 1 and s > u + 0.05, (u, s)
 
 
-def test_seed_n0_is_the_base_diffusivity_exactly(coarse_flap, tmp_path):
+def test_stiffened_n0_is_the_base_diffusivity_exactly(coarse_flap, tmp_path):
     """E/E0 = Phi~^0 = 1: the stiffened Laplacian with n = 0 is the uniform one, bit for bit."""
     uni = _push(coarse_flap, tmp_path / "uniform", {"method": "uniform"}, steps=3)
-    n0 = _push(coarse_flap, tmp_path / "n0", {"method": "seed", "n": 0, "solver": "laplacian"}, steps=3)
+    n0 = _push(coarse_flap, tmp_path / "n0", {"method": "distortionStiffened", "n": 0, "solver": "laplacian"}, steps=3)
     assert [r["minVolRatio"] for r in uni.rows] == [r["minVolRatio"] for r in n0.rows]
     assert [r["maxNonOrtho"] for r in uni.rows] == [r["maxNonOrtho"] for r in n0.rows]
 

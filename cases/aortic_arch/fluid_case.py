@@ -13,7 +13,7 @@ Outlet p = 0 (gauge), zero-gradient velocity (inletOutlet). The wall is the coup
 
 Mesh motion: the seed's distortion-stiffened pseudo-elastic mesh (seed 001, Eqs. 26-32) with
 n = 2 through ``mesh_motion.settings.from_section`` (the case file's
-``[participants.fluid] mesh_motion = {method = "seed", n = 2}``, also the default here).
+``[participants.fluid] mesh_motion = {method = "distortionStiffened", n = 2}``, also the default here).
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def generate(work_dir: Path, dt: float | None = None, n_procs: int = 1, moving: 
         rows = inlet_rows(mean_velocity(Re), int(cycles))
     else:
         rows = steady_table(mean_velocity(Re), float(t_ramp))
-    mm = motion_settings.from_section(dict(motion or {"method": "seed", "n": 2}), "aortic_arch fluid") if moving else None
+    mm = motion_settings.from_section(dict(motion or {"method": "distortionStiffened", "n": 2}), "aortic_arch fluid") if moving else None
     opts = dict(convection="Gauss linearUpwind grad(U)", n_correctors=2, n_nonorth=1,
                 p_tolerance=1e-8, u_tolerance=1e-10, p_solver="PCG", ddt="backward")
     opts.update(kw)

@@ -8,7 +8,7 @@ distorted mesh. Real OpenFOAM runs (moveMesh, pimpleFoam); writes build/checks/m
                        STEP per moveMesh step; acceptable = no cell with V <= 0, cell
                        determinant >= 0.001, non-orthogonality <= 80 deg, skewness <= 4 (the
                        fsiMeshQuality function object stops moveMesh at the first breach)
-  guard_triggered      pimpleFoam + fsiSocketCoupler, seed motion, window 3 gets a displacement
+  guard_triggered      pimpleFoam + fsiSocketCoupler, distortion-stiffened motion, window 3 gets a displacement
                        that folds the flap: fsiMeshQuality aborts right after the motion, before
                        the flow solve, the Python guard names the window and the worst cell, and
                        window 2 is the last one on disk, NaN-free
@@ -42,14 +42,14 @@ QUALITY = settings.Quality(min_determinant=0.001, max_non_orthogonality=80.0, ma
 METHODS = {
     "uniform": {"method": "uniform"},
     "inverseDistance": {"method": "inverseDistance", "patches": ["flap"]},
-    **{f"seed_n{n}": {"method": "seed", "n": n} for n in (0, 1, 2, 3)},
+    **{f"stiffened_n{n}": {"method": "distortionStiffened", "n": n} for n in (0, 1, 2, 3)},
 }
 EXTRA = {
     "quadraticInverseDistance": {"method": "quadraticInverseDistance", "patches": ["flap"]},
-    "seed_n2_laplacian": {"method": "seed", "n": 2, "solver": "laplacian"},
-    "seed_n2_volume": {"method": "seed", "n": 2, "measure": "volume"},
-    "seed_n2_inverseDistance": {"method": "seed", "n": 2, "base": "inverseDistance", "patches": ["flap"]},
-    "seed_n5": {"method": "seed", "n": 5},
+    "stiffened_n2_laplacian": {"method": "distortionStiffened", "n": 2, "solver": "laplacian"},
+    "stiffened_n2_volume": {"method": "distortionStiffened", "n": 2, "measure": "volume"},
+    "stiffened_n2_inverseDistance": {"method": "distortionStiffened", "n": 2, "base": "inverseDistance", "patches": ["flap"]},
+    "stiffened_n5": {"method": "distortionStiffened", "n": 5},
 }
 
 
@@ -98,7 +98,7 @@ def bend(x0: np.ndarray, tip: float) -> np.ndarray:
 
 def guarded_run(abort: bool) -> dict:
     """Three windows of the coupled fluid: two gentle bends, then :func:`fold`."""
-    motion = settings.from_section({"method": "seed", "n": 2}, "check", flap_mesh.PATCHES)
+    motion = settings.from_section({"method": "distortionStiffened", "n": 2}, "check", flap_mesh.PATCHES)
     case = flap_fluid_case(dt=0.01, end_time=1.0, motion=motion,
                            extra_functions={"meshQuality": settings.quality_function(QUALITY, abort=abort)})
     d = write_flap_fluid(case, RUNS / ("guard" if abort else "unguarded"))
@@ -157,7 +157,7 @@ def main() -> dict:
         "max_tip_deflection_extra": {k: v["max_tip"] for k, v in extra_rows.items()},
         "details": {**main_rows, **extra_rows},
         "step_m": STEP, "thresholds": QUALITY.__dict__, "mesh_cells": flap_mesh.cell_count(1),
-        "seed_beats_uniform": main_rows["seed_n2"]["max_tip"] > main_rows["uniform"]["max_tip"],
+        "stiffened_beats_uniform": main_rows["stiffened_n2"]["max_tip"] > main_rows["uniform"]["max_tip"],
         "guard_triggered": guard_ok,
         "guard": guarded,
         "unguarded": unguarded,

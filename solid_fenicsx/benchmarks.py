@@ -16,6 +16,8 @@ import numpy as np
 import ufl
 from dolfinx import fem
 
+from coupler.series import periodic_stats
+
 from .lame import lame_layers
 from .materials import Material, layer_moduli
 from .meshes import INNER, INTERFACE0, LEFT, SYM_X, SYM_Y, ring_mesh, rectangle_mesh
@@ -119,32 +121,14 @@ def csm1(nx: int = 40, ny: int = 4, degree: int = 2, load_steps: int = 4) -> dic
             "ndofs": int(s.V.dofmap.index_map.size_global * 2)}
 
 
-def period_stats(t: np.ndarray, y: np.ndarray) -> dict:
-    """Mean, amplitude and frequency of y(t) over its last full period (docs/references.md
-    convention: mean = (max+min)/2, amplitude = (max-min)/2). The period is the time between
-    the last two upward crossings of the mid level (linear interpolation), which is robust to
-    the small higher-mode ripple a suddenly loaded undamped flag carries; the extrema inside
-    it are refined by a parabola through the three samples around each."""
-    t, y = np.asarray(t, float), np.asarray(y, float)
-    d = y - 0.5 * (y.max() + y.min())
-    k = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
-    if len(k) < 2:
+def period_stats(t, y) -> dict:
+    """Mean, amplitude and frequency of y(t) over its last full period, refined extremes
+    (:func:`coupler.series.periodic_stats`, docs/references.md section 1 convention); an error
+    when the series has no full period."""
+    st = periodic_stats(t, y, average=1, skip_first=False, refine=True)
+    if st["frequency"] is None:
         raise ValueError("fewer than two upward mid-level crossings in the series")
-    tc = t[k] - d[k] * (t[k + 1] - t[k]) / (d[k + 1] - d[k])
-    t1, t2 = tc[-2], tc[-1]
-    idx = np.flatnonzero((t >= t1) & (t <= t2))
-
-    def refine(j):
-        j = int(np.clip(j, 1, len(y) - 2))
-        y0, y1, y2 = y[j - 1], y[j], y[j + 1]
-        den = y0 - 2 * y1 + y2
-        off = 0.5 * (y0 - y2) / den if den != 0 else 0.0
-        return y1 - 0.25 * (y0 - y2) * off
-
-    ymax = refine(idx[np.argmax(y[idx])])
-    ymin = refine(idx[np.argmin(y[idx])])
-    return {"mean": float(0.5 * (ymax + ymin)), "amp": float(0.5 * (ymax - ymin)),
-            "freq": float(1.0 / (t2 - t1)), "t_window": (float(t1), float(t2))}
+    return st
 
 
 def csm3(nx: int = 40, ny: int = 4, dt: float = 0.005, periods: float = 10.0, degree: int = 2) -> dict:
@@ -172,8 +156,8 @@ def csm3(nx: int = 40, ny: int = 4, dt: float = 0.005, periods: float = 10.0, de
     st = period_stats(ts, uy)
     sx = period_stats(ts, np.array(ux))
     scale = max(abs(np.array(work)).max(), 1e-300)
-    return {"uy_mean_mm": st["mean"], "uy_amp_mm": st["amp"], "freq_hz": st["freq"],
-            "ux_mean_mm": sx["mean"], "ux_amp_mm": sx["amp"], "ux_freq_hz": sx["freq"],
+    return {"uy_mean_mm": st["mean"], "uy_amp_mm": st["amplitude"], "freq_hz": st["frequency"],
+            "ux_mean_mm": sx["mean"], "ux_amp_mm": sx["amplitude"], "ux_freq_hz": sx["frequency"],
             "energy_drift": float((etot[-1] - etot[0]) / scale),
             "energy_max_dev": float(np.abs(etot - etot[0]).max() / scale),
             "steps": n, "dt": dt, "newton_its_per_step": its / n, "wall_s": wall,
@@ -270,4 +254,4 @@ def flap_frequency(scheme: dict | None = None, nx: int = 6, ny: int = 60, dt: fl
     st = period_stats(np.array(ts), np.array(ux))
     Ep = E / (1 - nu**2)
     f_eb = 1.8751**2 / (2 * np.pi) * np.sqrt(Ep * t**3 / 12 / (rho * t * L**4))
-    return {"f1_hz": st["freq"], "f1_euler_bernoulli_hz": float(f_eb), "rel_diff": st["freq"] / f_eb - 1}
+    return {"f1_hz": st["frequency"], "f1_euler_bernoulli_hz": float(f_eb), "rel_diff": st["frequency"] / f_eb - 1}

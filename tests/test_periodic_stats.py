@@ -1,10 +1,10 @@
-"""The time-series statistics of the case scripts (cases/series.py) on analytic signals:
+"""The time-series statistics of the case scripts (coupler/series.py) on analytic signals:
 periodic mean, amplitude and frequency exact to the sampling error, with and without the
 parabolic refinement of the extremes, and the first peak of a sampled parabola exactly."""
 
 import numpy as np
 
-from cases.series import crossings, first_peak, periodic_stats
+from coupler.series import crossings, first_peak, periodic_stats
 
 
 def test_sine_with_offset_and_harmonic():

@@ -59,5 +59,5 @@ def test_period_stats_synthetic():
     y = -3.0 + 2.0 * np.cos(2 * np.pi * 1.3 * t + 0.4)
     st = period_stats(t, y)
     assert st["mean"] == pytest.approx(-3.0, abs=1e-4)
-    assert st["amp"] == pytest.approx(2.0, rel=1e-4)
-    assert st["freq"] == pytest.approx(1.3, rel=1e-5)
+    assert st["amplitude"] == pytest.approx(2.0, rel=1e-4)
+    assert st["frequency"] == pytest.approx(1.3, rel=1e-5)

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import bench_tools, runner
-from cases.series import first_peak
+from coupler.series import first_peak
 
 from .post import plot_tip
 

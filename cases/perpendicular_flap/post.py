@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from cases import bench_tools, runner
-from cases.series import first_peak
+from coupler.series import first_peak
 
 RUN = bench_tools.ROOT / "build" / "runs" / "perpendicular_flap"
 

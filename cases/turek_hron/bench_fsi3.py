@@ -1,7 +1,7 @@
 """`make bench-fsi3` (long: hours on 2 cores): Turek-Hron FSI3, the strongest added mass of the
 benchmark (U = 2 m/s, Re = 200, mu_s = 2e6, rho_s/rho_f = 1). Runs the case from rest through
 the 2 s inflow ramp until the flag oscillates periodically, then finds mean, amplitude and
-frequency of ux(A), uy(A), drag and lift by itself (cases/series.py) over the last
+frequency of ux(A), uy(A), drag and lift by itself (coupler/series.py) over the last
 ``--analyse`` seconds and compares them with the reference (mean +- amplitude [Hz]).
 Writes build/bench/fsi3.json and build/bench/fsi3.csv (time, ux_mm, uy_mm, drag, lift)."""
 
@@ -17,7 +17,7 @@ import h5py
 import numpy as np
 
 from cases import bench_tools, runner
-from cases.series import periodic_stats
+from coupler.series import periodic_stats
 
 from .geometry import REFERENCE
 from .sampling import Loads

@@ -1,4 +1,5 @@
-"""Statistics of a sampled time series, shared by the case scripts: upward crossings of a level,
+"""Statistics of a sampled time series (numpy only), shared by the case scripts, the solid's
+benchmarks and the study command: upward crossings of a level,
 the vertex of the parabola through three samples, the first peak, and the periodic statistics
 "mean +- amplitude [frequency]" of Turek & Hron (2006): mean = (max + min) / 2 and amplitude =
 (max - min) / 2 over one full period (docs/references.md section 1)."""

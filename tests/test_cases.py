@@ -52,7 +52,7 @@ def test_flap_force_balance_and_tip_regression(tmp_path):
 
 
 def test_tube_force_balance_and_axisymmetry(tmp_path):
-    res, cap = _run("cases/elastic_tube_3d/tube.toml", tmp_path, 3)
+    res, cap = _run("cases/elastic_tube_3d/case.toml", tmp_path, 3)
     f, s = np.array(cap.fluid_total), np.array(cap.solid_total)
     assert np.allclose(s, f, rtol=1e-9, atol=1e-9 * np.abs(f).max())
     # the wall pressure's radial forces cancel around the tube (net below 1e-6 of their sum)
@@ -68,7 +68,7 @@ def test_tube_force_balance_and_axisymmetry(tmp_path):
 
 
 def test_fsi1_force_balance_and_early_drag(tmp_path):
-    res, cap = _run("cases/turek_hron/fsi1.toml", tmp_path, 5,
+    res, cap = _run("cases/turek_hron/case.toml", tmp_path, 5,
                     {"participants": {"fluid": {"generator_params": {"level": 1}}}})
     f, s = np.array(cap.fluid_total), np.array(cap.solid_total)
     assert np.allclose(s, f, rtol=1e-10, atol=1e-12 * np.abs(f).max())

@@ -1,5 +1,5 @@
 """What the aortic-arch bench runs: the wall materials, the three couplings, each run's case
-(steady.toml with the run's overrides) and the list of runs of the coarse and the medium plan.
+(case.toml with the run's overrides) and the list of runs of the coarse and the medium plan.
 
 A run is (name, Re, wall, coupling, dt, end): the name says what it is for (``steady_*`` the
 seed's steady cases, ``compare_*`` the steady coupling comparison, ``pulsatile_*`` the
@@ -40,7 +40,7 @@ def materials(wall: str) -> dict:
 
 
 def overrides(name: str, Re: float, wall: str, resolution: str, end: float, pulsatile: bool = False) -> dict:
-    """Per-run overrides of steady.toml. Pulsatile: the ADAN56 waveform (waveform.py) with Re
+    """Per-run overrides of case.toml. Pulsatile: the ADAN56 waveform (waveform.py) with Re
     at peak, and a dynamic wall (Newmark, average acceleration; seed Eqs. 22-24)."""
     fluid = {"generator_params": {"resolution": resolution, "Re": float(Re)}}
     solid = {"materials": materials(wall),
@@ -52,12 +52,12 @@ def overrides(name: str, Re: float, wall: str, resolution: str, end: float, puls
 
 
 def load_case(name, Re, wall, coupling, resolution, dt, end, extra: dict | None = None, pulsatile: bool = False):
-    """steady.toml with the run's overrides, ``extra`` merged after them and its [coupling]
+    """case.toml with the run's overrides, ``extra`` merged after them and its [coupling]
     table replaced by COUPLINGS[coupling] (validated like any case file). One directory per
     mesh: runs of two meshes may run at once."""
     out = bench_tools.RUNS / "aortic_arch" / resolution / name
     coupling_table = {"coupling": runner.Replace(dict(COUPLINGS[coupling], participants=["fluid", "solid"]))}
-    return bench_tools.scene(HERE / "steady.toml", out, overrides(name, Re, wall, resolution, end, pulsatile),
+    return bench_tools.scene(HERE / "case.toml", out, overrides(name, Re, wall, resolution, end, pulsatile),
                              extra or {}, coupling_table, end=end, dt=dt)
 
 

@@ -72,7 +72,7 @@ def run_one(acc: str, level: float, dt: float, windows: int) -> dict:
     out = bench_tools.RUNS / f"tube_{acc}_l{level:g}_dt{dt:g}"
     accel = ({"type": "iqn-ils", "initial_relaxation": 0.01, "reuse": 8, "filter": "QR2", "filter_limit": 1e-2}
              if acc == "iqn-ils" else {"type": "aitken", "initial_relaxation": 0.01})
-    case = bench_tools.scene(HERE / "tube.toml", out, {
+    case = bench_tools.scene(HERE / "case.toml", out, {
         "coupling": {"acceleration": runner.Replace(accel)},
         "participants": {"fluid": {"generator_params": {"level": level}}}}, end=windows * dt, dt=dt)
     res = runner.run(case, observers=[RadialWall])

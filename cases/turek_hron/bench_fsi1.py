@@ -23,7 +23,7 @@ REF = REFERENCE["FSI1"]
 
 def run_level(level: float, end: float, dt: float) -> dict:
     out = bench_tools.RUNS / f"fsi1_level{level:g}"
-    case = bench_tools.scene(HERE / "fsi1.toml", out, {"participants": {"fluid": {"generator_params": {"level": level}}}},
+    case = bench_tools.scene(HERE / "case.toml", out, {"participants": {"fluid": {"generator_params": {"level": level}}}},
                              end=end, dt=dt)
     res = runner.run(case, observers=[Loads])
     t, drag, lift = np.array(res.observers[0].rows).T

@@ -48,7 +48,7 @@ def main(argv=None) -> int:
     dt = args.dt
     failure = None
     if not args.analyse_only:
-        case = bench_tools.scene(HERE / "fsi1.toml", out, {
+        case = bench_tools.scene(HERE / "case.toml", out, {
             "title": "Turek-Hron FSI3",
             "run": {"write_interval": 1000},
             "coupling": {"max_iterations": 50},

@@ -168,7 +168,7 @@ def test_wrapper_concatenates_and_scales():
     acc = create("acceleration", "constant", omega=0.5)
     wr = AcceleratedData(acc, ["p", "d"], {"p": (2, 1), "d": (3, 1)}, scaling="value")
     x = {"p": np.array([[3.0], [4.0]]), "d": np.zeros((3, 1))}
-    wr.new_window(x)
+    wr.new_window()
     xt = {"p": np.array([[5.0], [6.0]]), "d": np.full((3, 1), 2.0)}
     new = wr.update(x, xt)
     # weights fixed at the first update: 1/||p|| = 1/5 on p; d is all zero in x, so its first

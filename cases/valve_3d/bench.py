@@ -83,7 +83,7 @@ def result(args, valve, rows, failure, dt, a0, n_start: int, t_build: float) -> 
                    formula="r + d_s cos^2(pi theta / (2 theta_c)) sin^2(pi (z - z_a) / (h_s - z_a))")
         if args.root == "sinus" else None,
         dofs=sizes(valve),
-        seed_dofs=dict(fluid=20000, structure=6500, seconds_per_step=35 * 60),
+        paper_dofs=dict(fluid=20000, structure=6500, seconds_per_step=35 * 60),
         dt=dt, steps=len(rows), steps_requested=args.steps, failure=failure,
         diastole_steps_max=args.diastole_steps,
         max_halvings=args.max_halvings,

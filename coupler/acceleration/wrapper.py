@@ -41,7 +41,7 @@ class AcceleratedData:
     def split(self, vec: np.ndarray) -> dict[str, np.ndarray]:
         return {n: vec[a:b].reshape(self.shapes[n]).copy() for n, (a, b) in self.offsets.items()}
 
-    def new_window(self, first_iterate: dict[str, np.ndarray] | None = None) -> None:
+    def new_window(self) -> None:
         self._first = True
         self.acc.new_window()
 

@@ -69,7 +69,7 @@ class CouplingConfig:
     convergence: list[PluginConfig] = field(default_factory=list)
     acceleration: AccelerationConfig | None = None
     predictor: PluginConfig = field(default_factory=lambda: PluginConfig("constant"))
-    lead: list[str] = field(default_factory=list)   # parallel-implicit: solved first in iteration 1
+    lead: list[str] = field(default_factory=list)   # implicit schemes: solved first in every window (schemes/lead.py)
 
     @property
     def implicit(self) -> bool:
@@ -211,7 +211,7 @@ def validate(raw: dict, path: Path) -> CaseConfig:
     data = _data(t["data"], top.at("data"), participants)
     names = [d.name for d in data]
     _check_observed(run, names, top.at("run"))
-    coupling = _coupling(t["coupling"], top.at("coupling"), participants, names)
+    coupling = _coupling(t["coupling"], top.at("coupling"), participants, data)
     return CaseConfig(path, t.get("title", path.parent.name), run, coupling, participants, data)
 
 
@@ -337,14 +337,18 @@ def _order(cr: dict, participants: dict, where: Where) -> list[str]:
     return list(order)
 
 
-def _lead(cr: dict, scheme_cls, participants: dict, where: Where) -> list[str]:
-    lead = cr["lead"]
-    _declared(lead, participants, where.at("lead"))
-    if lead and not (scheme_cls.parallel and scheme_cls.implicit):
-        raise where.at("lead").err(f"only parallel-implicit schemes have a lead (scheme is {cr['scheme']!r})")
-    if lead and len(set(lead)) == len(participants):
-        raise where.at("lead").err("at least one participant must follow the lead")
-    return list(dict.fromkeys(lead))
+def _lead(cr: dict, scheme_cls, order: list[str], data: list[DataConfig], where: Where) -> list[str]:
+    """The scheme's lead participants (a scheme option: only schemes declaring ``lead`` in
+    their DEFAULTS have one); the scheme says whether they can lead its sweep."""
+    lead = list(dict.fromkeys(cr["lead"]))
+    _declared(lead, dict.fromkeys(order), where.at("lead"))
+    if lead and "lead" not in scheme_cls.DEFAULTS:
+        with_lead = [s for s in plugins.available("schemes") if "lead" in plugins.plugin_class("schemes", s).DEFAULTS]
+        raise where.at("lead").err(f"scheme {cr['scheme']!r} has no lead (schemes with one: {', '.join(with_lead)})")
+    problem = scheme_cls.lead_problem(lead, order, data) if lead else None
+    if problem:
+        raise where.at("lead").err(problem)
+    return lead
 
 
 def _exchanged(name: str, names: list[str], where: Where) -> None:
@@ -385,18 +389,20 @@ def _acceleration(cr: dict, scheme_cls, names: list[str], where: Where) -> Accel
     return AccelerationConfig(pc.type, pc.params, data, scaling)
 
 
-def _coupling(raw: dict, where: Where, participants: dict, names: list[str]) -> CouplingConfig:
+def _coupling(raw: dict, where: Where, participants: dict, data: list[DataConfig]) -> CouplingConfig:
     cr = COUPLING.check(raw, where)
+    names = [d.name for d in data]
     try:
         scheme_cls = plugins.plugin_class("schemes", cr["scheme"])
     except plugins.PluginError as exc:
         raise where.at("scheme").err(str(exc)) from None
+    order = _order(cr, participants, where)
     coupling = CouplingConfig(
-        scheme=cr["scheme"], order=_order(cr, participants, where),
+        scheme=cr["scheme"], order=order,
         max_iterations=cr["max_iterations"], on_max_iterations=cr["on_max_iterations"],
         min_iterations=cr["min_iterations"], combine=cr["combine"],
         predictor=_plugin(cr["predictor"], "predictors", where.at("predictor")),
-        lead=_lead(cr, scheme_cls, participants, where),
+        lead=_lead(cr, scheme_cls, order, data, where),
         convergence=_convergence(cr, names, where.at("convergence")))
     if scheme_cls.implicit and not coupling.convergence:
         raise where.at("convergence").err(

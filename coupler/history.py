@@ -8,6 +8,7 @@ Layout (all datasets grow along axis 0)::
              coupler_time, mapping_time, acceleration_time
     /windows/residual/<data>          final residual norm per data field
     /windows/participant_time/<name>  wall time spent in each participant (s)
+    /windows/solves/<name>            solves of each participant in the window (a lead's pre-solve counts)
     /iterations/window, iteration, relaxation, residual/<data>, measure/<key>
     /warnings                          strings "window <n>: <text>"
     attrs: as given (the case runner: case, scheme, accelerator, dt, windows)
@@ -48,6 +49,7 @@ class History(Observer):
             self._ds(w.require_group("residual"), d, "f8")
         for p in self.participants:
             self._ds(w.require_group("participant_time"), p, "f8")
+            self._ds(w.require_group("solves"), p, "i8")
         it = self.f.create_group("iterations")
         for k, dt in (("window", "i8"), ("iteration", "i8"), ("relaxation", "f8")):
             self._ds(it, k, dt)
@@ -92,6 +94,7 @@ class History(Observer):
             self._append(w["residual"][d], record.residuals.get(d, np.nan))
         for p in self.participants:
             self._append(w["participant_time"][p], t.participants.get(p, 0.0))
+            self._append(w["solves"][p], record.solves.get(p, 0))
         if record.warning:
             self.warning(window.index, record.warning, flush=False)
         self.f.flush()

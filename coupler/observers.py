@@ -19,7 +19,7 @@ last accepted window on disk. The HDF5 history (coupler/history.py) is one of th
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
@@ -55,8 +55,10 @@ class WindowTimings:
 @dataclass(frozen=True)
 class WindowRecord:
     """One accepted window: its iterations, whether it converged, the final residual norms per
-    data field, the accelerator's last relaxation factor, its timings, and the warning recorded
-    when it was accepted unconverged (policy ``on_max_iterations = "accept"``)."""
+    data field, the accelerator's last relaxation factor, its timings, the warning recorded
+    when it was accepted unconverged (policy ``on_max_iterations = "accept"``) and how many
+    times each participant solved in the window (its ``solve_begin`` calls: with a lead, the
+    lead's pre-solve counts)."""
 
     iterations: int
     converged: bool
@@ -64,6 +66,7 @@ class WindowRecord:
     relaxation: float | None
     timings: WindowTimings
     warning: str | None = None
+    solves: dict = field(default_factory=dict)
 
 
 class Observer:
@@ -108,11 +111,13 @@ def notify(observers, event: str, *args) -> None:
 
 
 class Timing(Observer):
-    """What a run cost: iterations per window, seconds in total per participant, in the coupler,
-    in mapping and in acceleration, and the warnings of windows accepted unconverged."""
+    """What a run cost: iterations per window, solves per window of each participant, seconds
+    in total per participant, in the coupler, in mapping and in acceleration, and the warnings
+    of windows accepted unconverged."""
 
     def __init__(self):
         self.iterations: list[int] = []
+        self.solves: dict[str, list[int]] = {}
         self.warnings: list[str] = []
         self.participants: dict[str, float] = {}
         self.coupler = self.mapping = self.acceleration = 0.0
@@ -123,6 +128,8 @@ class Timing(Observer):
 
     def window_accepted(self, scheme, window, record: WindowRecord) -> None:
         self.iterations.append(record.iterations)
+        for name, n in record.solves.items():
+            self.solves.setdefault(name, []).append(n)
         if record.warning:
             self.warnings.append(record.warning)
         t = record.timings

@@ -284,3 +284,14 @@ def test_predictor_history_length_sets_the_kept_past():
         s.predictor = create("predictors", predictor)
         s.run(4, 0.1)
         assert len(s.data["d"].past) == kept and s.data["f"].past == []   # f is not iterated
+
+
+def test_serial_lead_must_write_iterated_data():
+    """serial-implicit [fluid, solid]: the fluid writes f, which nobody reads before it is
+    written; as a lead its pre-solve would only be repeated, so it is refused, naming why."""
+    with pytest.raises(CouplingError, match="writes none of the iterated data"):
+        make("serial-implicit", acc=("aitken", {"initial_relaxation": 0.1}), lead=["fluid"])
+    s = make("serial-implicit", acc=("aitken", {"initial_relaxation": 0.1}), lead=["solid"])
+    assert s.predicted == ["d", "f"]     # the lead's load is predicted too (kept for the predictor)
+    s.run(3, 0.1)
+    np.testing.assert_allclose(s.data["d"].value, -1 / 7, atol=1e-10)

@@ -4,7 +4,8 @@ visits the participants (serial or parallel) and whether windows are iterated (i
 One window (implicit schemes):
 
     save_state() on every participant                 (checkpoint at window start)
-    x_0 = predictor(converged values of past windows)  (first iterate of the coupled data)
+    x_0 = predictor(converged values of past windows)  (first iterate of the coupled data;
+                                                        a lead then solves with it: lead.py)
     for k = 1 .. max_iterations:
         restore_state() on every participant if k > 1
         x~_k = H(x_k)                                  (one serial or parallel sweep)
@@ -102,6 +103,7 @@ class Scheme:
         self.write_interval = int(write_interval)
         self.observers: list = list(observers or [])   # coupler/observers.py
         self.iterated = self.iterated_data()
+        self.predicted = self.predicted_data()
         self.clock = Clock(self.order)
         if self.implicit:
             for name in self.order:
@@ -115,6 +117,11 @@ class Scheme:
     # -- which data are iterated ---------------------------------------------------------------
     def iterated_data(self) -> list[str]:
         return iterated_names(self.parallel, self.order, self.data.values())
+
+    def predicted_data(self) -> list[str]:
+        """The data whose first value in a window comes from the predictor (their accepted
+        values are kept): the iterated data (a lead adds the data it reads, lead.py)."""
+        return list(self.iterated)
 
     # -- one sweep (override) ------------------------------------------------------------------
     def sweep(self, window: Window) -> None:
@@ -142,7 +149,7 @@ class Scheme:
             return getattr(part, method)(*args)
         finally:
             dt = time.perf_counter() - t0
-            self.clock.book(pname, dt)
+            self.clock.book(pname, dt, solve=(method == "solve_begin"))
             timings = getattr(part, "timings", None)
             if isinstance(timings, dict):  # the participant's own per-hook totals (seconds)
                 key = f"coupler.{method}"  # wall time of the hook as the coupler saw it
@@ -194,7 +201,8 @@ class Scheme:
         warning = None if converged else self.not_converged(window, residuals)
         window = replace(window, iteration=k)
         self.accept(window)
-        record = WindowRecord(k, converged, residuals, self.relaxation(), self.clock.timings(), warning)
+        record = WindowRecord(k, converged, residuals, self.relaxation(), self.clock.timings(), warning,
+                              dict(self.clock.solves))
         self.notify("window_accepted", window, record)
         return k
 
@@ -215,11 +223,11 @@ class Scheme:
             self._call(p, "restore_state")
 
     def predict(self, window: Window) -> None:
-        """The first iterate of the iterated data: the predictor's extrapolation of the values
-        accepted in past windows."""
+        """The first iterate of the iterated data (and of the data a lead reads): the
+        predictor's extrapolation of the values accepted in past windows."""
         if self.predictor is None:
             return
-        for name in self.iterated:
+        for name in self.predicted:
             d = self.data[name]
             if d.past:
                 d.value = self.predictor.predict(d.past)
@@ -294,7 +302,7 @@ class Scheme:
         if self.accelerator is not None:
             self.accelerator.end_window()
         keep = self.predictor.history_length if self.predictor is not None else 0
-        for name in self.iterated:
+        for name in self.predicted:
             d = self.data[name]
             d.past.insert(0, d.value.copy())
             del d.past[keep:]

@@ -3,40 +3,30 @@ exchanged field is part of the iterate, accelerated together with per-data scali
 (Mehl, Uekermann, Bijl, Blom, Gatzhammer & van Zuijlen, "Parallel coupling numerics for
 partitioned fluid-structure interaction simulations", Comput. Math. Appl. 71 (2016)).
 
-``lead`` (``[coupling] lead = ["solid"]``, this project's option): the lead participants solve
-first in the first iteration of every window, with the predicted data, and their outputs
+``lead`` (``[coupling] lead = ["solid"]``, coupler/schemes/lead.py): the lead participants
+solve first in the first iteration of every window, with the predicted data, and their outputs
 replace the predictor's extrapolation for the others; from the second iteration on everybody
 solves in parallel. Their fields then enter the iterate with a zero first residual.
 
-Why: in a Jacobi sweep each participant sees only the other's extrapolated output, and on a
-structure whose window-end displacement hardly depends on the window's load (its inertia
+Why here: in a Jacobi sweep each participant sees only the other's extrapolated output, and on
+a structure whose window-end displacement hardly depends on the window's load (its inertia
 dominates: the perpendicular flap, rho_s = 3000, rho_f = 1) while the fluid's force depends
 strongly on the wall's motion (nu = 1), the first-iteration force error is the displacement
 predictor's error, and one more iteration is needed only to carry the solid's answer to the
-fluid. A cheap solid (a back-substitution) run first is a far better displacement predictor
-than extrapolating past windows: d_1 = S(F_pred) is already the converged displacement up to
-S's sensitivity to the load. The cost is the lead's first solve, not overlapped, once per
-window. It is a predictor, not a change of the fixed point: the converged window is the same.
+fluid. The cost is the lead's first solve, not overlapped, once per window.
 """
 
+from .lead import Lead
 from .parallel_explicit import ParallelExplicit
 
 
-class ParallelImplicit(ParallelExplicit):
-    DEFAULTS = {"lead": []}
+class ParallelImplicit(Lead, ParallelExplicit):
     implicit = True
     parallel = True
 
-    def __init__(self, participants, data, *, lead: list[str] | None = None, **options):
-        super().__init__(participants, data, **options)
-        self.lead = list(lead or [])
-
-    def predict(self, window):
-        """The predictor's extrapolation, then the lead participants solve with it: their
-        outputs are the first iterate of the fields they write."""
-        super().predict(window)
-        if self.lead:
-            self._run_parallel(window, self.lead)
+    def solve_lead(self, window):
+        """The lead's solve is its solve of iteration 1."""
+        self._run_parallel(window, self.lead)
 
     def sweep(self, window):
         if self.lead and window.iteration == 1:   # the lead has solved this iteration already

@@ -13,7 +13,11 @@ class SerialExplicit(Scheme):
     parallel = False
 
     def sweep(self, window):
-        for p in self.order:
+        self.solve_serial(window, self.order)
+
+    def solve_serial(self, window, names: list[str]) -> None:
+        """``names`` solve one after the other, each with the latest data."""
+        for p in names:
             inputs = self.inputs_for(p)
             self._call(p, "solve_begin", window, inputs)
             self.store_outputs(p, self._call(p, "solve_end"))

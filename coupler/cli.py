@@ -2,6 +2,8 @@
 
     run CASE.toml [--output DIR] [--windows N] [--no-history] [--quiet]
     validate CASE.toml          check the case file only (nothing is constructed or started)
+    study STUDY.toml [--scenes N] [--list] [--no-plot]
+                                run (or continue) a study: scenes of a case against a reference
     types                       list plugin types and participant types
 """
 
@@ -31,7 +33,14 @@ def main(argv=None) -> int:
     v = sub.add_parser("validate", help="validate a case file")
     v.add_argument("case")
     sub.add_parser("types", help="list available types")
+    s = sub.add_parser("study", help="run (or continue) a study of a case file (docs/coupler.md, Studies)")
+    s.add_argument("study")
+    s.add_argument("--scenes", type=int, help="stop after the first N scenes (the reference runs first)")
+    s.add_argument("--list", action="store_true", help="validate the study and list its scenes; run nothing")
+    s.add_argument("--no-plot", action="store_true")
     args = ap.parse_args(argv)
+    if args.cmd == "study":
+        return study(args)
 
     if args.cmd == "types":
         for kind in plugins.KINDS:
@@ -75,6 +84,29 @@ def main(argv=None) -> int:
         print(f"{len(t.warnings)} warning(s) recorded (windows accepted unconverged)")
     if run.history_path:
         print(f"history: {run.history_path}")
+    return 0
+
+
+def study(args) -> int:
+    """``study STUDY.toml``: the whole study is validated before anything runs."""
+    from . import study as studies
+
+    try:
+        st = studies.load(args.study)
+        if args.list:
+            for tag, sc in [("ref", st.reference)] + [(str(i), sc) for i, sc in enumerate(st.scenes, 1)]:
+                shared = f" (the same case as {sc.same_as!r})" if sc.same_as else ""
+                print(f"[{tag}] {sc.label}: {sc.dir}{shared}")
+            print(f"{st.path}: valid ({len(st.scenes)} scenes and the reference, combine {st.combine})")
+            return 0
+        studies.run(st, limit=args.scenes, plot=not args.no_plot, echo=lambda line: print(line, flush=True))
+    except cfg.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted: finished scenes keep their marker; run the same command again to continue",
+              file=sys.stderr)
+        return 130
     return 0
 
 

@@ -167,3 +167,25 @@ def test_interpolation_onto_the_reference_windows_and_pareto():
     assert not interpolated and errs["a"]["max"] == pytest.approx(0.1) and errs["a"]["rms"] == pytest.approx(0.1)
     pts = [("a", 1.0, 1e-2), ("b", 2.0, 1e-3), ("c", 3.0, 1e-2), ("d", 0.5, 1e-1)]
     assert plot.pareto(pts) == ["d", "a", "b"]
+
+
+def test_product_and_scene_tables_expand_as_documented(tmp_path):
+    path = write_study(tmp_path, values=[1e-2, 1e-6], extra='combine = "product"')
+    path.write_text(path.read_text() + """
+[[vary]]
+[[vary.scenes]]
+label = "aitken"
+"coupling.acceleration" = { type = "aitken", initial_relaxation = 0.02 }
+[[vary.scenes]]
+coupling.predictor = "constant"
+""")
+    st = studies.load(path)
+    assert [s.label for s in st.scenes] == ["limit=0.01, aitken", "limit=0.01, vary1-2",
+                                            "limit=1e-06, aitken", "limit=1e-06, vary1-2"]
+    aitken = st.scenes[0].case.coupling.acceleration
+    assert aitken.type == "aitken" and "reuse" not in aitken.params          # the table replaced
+    assert st.scenes[3].case.coupling.predictor.type == "constant"
+    assert st.scenes[3].case.coupling.acceleration.params["reuse"] == 8      # walked into: kept
+    assert [m.params["limit"] for m in st.scenes[2].case.coupling.convergence] == [1e-6, 1e-6]
+    assert st.scenes[0].case.run.output_dir == str(tmp_path / "runs" / "01-limit=0.01_aitken")
+    assert main(["study", str(path), "--list"]) == 0 and not (tmp_path / "runs").exists()

@@ -3,7 +3,8 @@ each in its own output directory; then the table and the plot.
 
 A scene is done when its marker ``<scene dir>/scene.json`` exists and names the same resolved
 case (its key): the marker is written atomically after the run has finished (or failed with a
-coupling error: a failure is a result too, and would repeat), so an interrupted study continues
+coupling error, or a case check that needs the started participants, such as IQN-IMVJ's
+``max_size``: a failure is a result too, and would repeat), so an interrupted study continues
 where it stopped and says so for every scene it does not run again. A scene whose case equals an
 earlier one's (the reference among them) uses that run.
 """
@@ -15,6 +16,7 @@ import time
 from pathlib import Path
 
 from ..participant import ParticipantError
+from ..schema import ConfigError
 from ..schemes.base import CouplingError
 from . import plot as plotting
 from . import results, table
@@ -48,7 +50,7 @@ def run_scene(scene: Scene) -> dict:
         t1 = time.perf_counter()
         run.execute()
         status = "ok"
-    except (CouplingError, ParticipantError) as exc:
+    except (CouplingError, ParticipantError, ConfigError) as exc:   # ConfigError: checks after start-up
         status = f"failed: {exc}"
     t2 = time.perf_counter()
     marker = {"label": scene.label, "key": scene.key, "overrides": {o.path: o.value for o in scene.overrides},

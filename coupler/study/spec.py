@@ -33,25 +33,31 @@ KINDS = ("watch", "record", "history")
 
 
 def _vary_rule(values: dict, where: Where) -> None:
-    """Exactly one of key / keys; with keys, each value is an array of one value per key;
-    labels, if given, one per value."""
-    if ("key" in values) == ("keys" in values):
-        raise where.at("key").err("give exactly one of key (one path) and keys (paths varied together)")
-    if not values["values"]:
-        raise where.at("values").err("must list at least one value")
+    """Exactly one of key, keys and scenes; values with key / keys (with keys, each an array
+    of one value per key); labels, if given, one per value."""
+    forms = [k for k in ("key", "keys", "scenes") if k in values]
+    if len(forms) != 1:
+        raise where.at("key").err("give exactly one of key (one path), keys (paths varied together) "
+                                  "and scenes (override tables)")
+    if ("values" in values) == ("scenes" in values):
+        raise where.at("values").err("give values with key or keys, and none with scenes")
+    given = values.get("scenes") or values.get("values")
+    if not given:
+        raise where.at(forms[0] if forms[0] == "scenes" else "values").err("must list at least one value")
     n = len(values.get("keys", [None]))
-    for j, v in enumerate(values["values"]):
+    for j, v in enumerate(values.get("values") or []):
         if "keys" in values and not (isinstance(v, list) and len(v) == n):
             raise where.at("values").at(j).err(f"must be an array of {n} values, one per key of keys")
     labels = values.get("labels")
-    if labels is not None and len(labels) != len(values["values"]):
-        raise where.at("labels").err(f"must give one label per value ({len(values['values'])})")
+    if labels is not None and len(labels) != len(given):
+        raise where.at("labels").err(f"must give one label per value ({len(given)})")
 
 
 VARY = Table({
     "key": Key(None, kind=str, doc="a key path of the case file"),
     "keys": Key(None, kind=list, items=Key(kind=str), doc="key paths varied together"),
-    "values": Key(kind=list),
+    "values": Key(None, kind=list),
+    "scenes": Key(None, kind=list, items=Key(kind=dict), doc="override tables, read as [set]"),
     "labels": Key(None, kind=list, items=Key(kind=str)),
 }, title="a [[vary]] entry", rules=(_vary_rule,))
 
@@ -116,14 +122,11 @@ class Study:
 
 @dataclass
 class Vary:
-    index: int
-    paths: list[str]
-    values: list[list]
-    labels: list[str] | None
+    """One variation: the overrides of each of its values, and their labels."""
 
-    def overrides(self, j: int) -> list[Override]:
-        src = f"vary[{self.index}].values[{j}]"
-        return [Override(p, v, src) for p, v in zip(self.paths, self.values[j])]
+    index: int
+    choices: list[list[Override]]
+    labels: list[str]
 
 
 def _read_toml(path: Path, what: str) -> dict:
@@ -146,18 +149,15 @@ def _quantities(specs: list[str], where: Where) -> list[Quantity]:
     return out
 
 
-def _varies(raw: list[dict], where: Where) -> list[Vary]:
-    out = []
-    for i, v in enumerate(raw):
-        paths = v["keys"] if "keys" in v else [v["key"]]
-        for p in paths:
-            try:
-                keypath.steps(p)
-            except ValueError as exc:
-                raise where.at(i).at("keys" if "keys" in v else "key").err(f"key path {p!r}: {exc}") from None
-        values = v["values"] if "keys" in v else [[x] for x in v["values"]]
-        out.append(Vary(i, list(paths), values, v.get("labels")))
-    return out
+def _key_form(v: dict, where: Where) -> tuple[list[str], list[list]]:
+    """The paths of a key / keys variation (checked) and one list of values per value."""
+    paths = v["keys"] if "keys" in v else [v["key"]]
+    for p in paths:
+        try:
+            keypath.steps(p)
+        except ValueError as exc:
+            raise where.at("keys" if "keys" in v else "key").err(f"key path {p!r}: {exc}") from None
+    return list(paths), (v["values"] if "keys" in v else [[x] for x in v["values"]])
 
 
 def _shown(value) -> str:
@@ -168,30 +168,47 @@ def _shown(value) -> str:
     return value if isinstance(value, str) else json.dumps(value, separators=(",", ":"))
 
 
-def _labeller(varies: list[Vary]):
-    """label(vary, j): the given label, else ``<name>=<value>`` per path, with the path's last
-    name unless two variations share it (then the whole path)."""
-    shorts = [keypath.short_name(p) for v in varies for p in v.paths]
-    full = {s for s in shorts if shorts.count(s) > 1}
+def _scene_form(i: int, v: dict) -> tuple[list[list[Override]], list[str]]:
+    """The overrides and labels of a scenes variation (a table's own ``label`` names it)."""
+    choices, labels = [], []
+    for j, table in enumerate(v["scenes"]):
+        table = dict(table)
+        label = table.pop("label", None)
+        choices.append(keypath.overrides(table, f"vary[{i}].scenes[{j}]"))
+        labels.append(label or (v["labels"][j] if v.get("labels") else f"vary{i}-{j + 1}"))
+    return choices, labels
 
-    def label(v: Vary, j: int) -> str:
-        if v.labels:
-            return v.labels[j]
-        names = [p if keypath.short_name(p) in full else keypath.short_name(p) for p in v.paths]
-        return ", ".join(f"{n}={_shown(x)}" for n, x in zip(names, v.values[j]))
-    return label
+
+def _varies(raw: list[dict], where: Where) -> list[Vary]:
+    """The variations; a key / keys variation's values are labelled ``<name>=<value>`` by the
+    paths' last names, or by the whole path where two variations share a last name."""
+    keyed = {i: _key_form(v, where.at(i)) for i, v in enumerate(raw) if "scenes" not in v}
+    shorts = [keypath.short_name(p) for paths, _ in keyed.values() for p in paths]
+    names = {p: p if shorts.count(keypath.short_name(p)) > 1 else keypath.short_name(p)
+             for paths, _ in keyed.values() for p in paths}
+    out = []
+    for i, v in enumerate(raw):
+        if i not in keyed:
+            out.append(Vary(i, *_scene_form(i, v)))
+            continue
+        paths, values = keyed[i]
+        choices = [[Override(p, x, f"vary[{i}].values[{j}]") for p, x in zip(paths, vals)]
+                   for j, vals in enumerate(values)]
+        labels = v.get("labels") or [", ".join(f"{names[p]}={_shown(x)}" for p, x in zip(paths, vals))
+                                     for vals in values]
+        out.append(Vary(i, choices, labels))
+    return out
 
 
 def expand(combine: str, varies: list[Vary]) -> list[tuple[str, list[Override]]]:
     """The scenes (label, overrides): one-at-a-time: the base, then each value of each
     variation alone; product: every combination of one value per variation."""
-    label = _labeller(varies)
     if combine == "one-at-a-time":
-        return [("base", [])] + [(label(v, j), v.overrides(j)) for v in varies for j in range(len(v.values))]
+        return [("base", [])] + [(label, ops) for v in varies for label, ops in zip(v.labels, v.choices)]
     scenes = []
-    for combo in itertools.product(*[range(len(v.values)) for v in varies]):
-        scenes.append((", ".join(label(v, j) for v, j in zip(varies, combo)) or "base",
-                       [o for v, j in zip(varies, combo) for o in v.overrides(j)]))
+    for combo in itertools.product(*[range(len(v.choices)) for v in varies]):
+        scenes.append((", ".join(v.labels[j] for v, j in zip(varies, combo)) or "base",
+                       [o for v, j in zip(varies, combo) for o in v.choices[j]]))
     return scenes
 
 
@@ -303,8 +320,8 @@ def load(path: str | Path) -> Study:
     reference = build.scene("reference", keypath.overrides(v.get("reference") or {}, "reference"), "reference")
     if v["combine"] == "product":   # each value alone first, so that an error names the variation
         for vary in varies:
-            for j in range(len(vary.values)):
-                build.check(vary.overrides(j))
+            for ops in vary.choices:
+                build.check(ops)
     scenes = [build.scene(label, ops, f"{i:02d}-{_slug(label)}")
               for i, (label, ops) in enumerate(expand(v["combine"], varies), 1)]
     return Study(path, v.get("title", path.stem), case_path, out, Path(v.get("results") or out / "study"),

@@ -28,7 +28,7 @@ title = "tube: iterations against tolerance"
 case = "{case}"
 output_dir = "{out}/runs"
 results = "{out}/table"
-quantities = ["watch:probe"]
+quantities = ["watch:probe", "record:displacement", "history:residual/pressure"]
 {extra}
 [set]
 "run.end_time" = "3 ms"
@@ -99,13 +99,16 @@ def test_error_zero_for_the_reference_and_as_defined(done):
     assert rows["limit=1e-10"]["same_as"] == "reference"
     assert rows["limit=1e-10"]["errors"]["probe_x"] == {"max": 0.0, "rms": 0.0}
     assert rows["reference"]["errors"]["probe_x"] == {"max": 0.0, "rms": 0.0}
+    for column in ("displacement", "residual/pressure"):   # a recorded field, a history series
+        assert rows["limit=1e-10"]["errors"][column] == {"max": 0.0, "rms": 0.0}
+        assert rows["limit=0.01"]["errors"][column]["max"] > 0
     ref = results.series(folder / "runs" / "reference", studies.spec.Quantity("watch:probe", "watch", "probe"))[1]["probe_x"]
     loose = results.series(rows["limit=0.01"]["run_dir"], studies.spec.Quantity("watch:probe", "watch", "probe"))[1]["probe_x"]
     d = np.abs(loose - ref)
     span = ref.max() - ref.min()
     assert rows["limit=0.01"]["errors"]["probe_x"] == {"max": d.max() / span, "rms": np.sqrt(np.mean(d**2)) / span}
     assert rows["limit=0.01"]["errors"]["probe_x"]["max"] > rows["base"]["errors"]["probe_x"]["max"] > 0
-    assert table["reference_range"] == {"probe_x": span}
+    assert table["reference_range"]["probe_x"] == span
     assert (folder / "table.png").is_file() and table["pareto"]
 
 
@@ -136,7 +139,7 @@ def test_bad_key_path_is_an_error_before_anything_runs(tmp_path):
     with pytest.raises(cfg.ConfigError, match=r"study.toml: vary\[0\].values\[0\]: key path 'run.dt.value': run.dt is"):
         studies.load(bad)
     product = write_study(tmp_path / "c", extra='combine = "product"')
-    product.write_text(product.read_text().replace('"watch:probe"', '"watch:tip"'))
+    product.write_text(product.read_text().replace('["watch:probe",', '["watch:tip",'))
     with pytest.raises(cfg.ConfigError, match=r"quantities\[0\]: 'watch:tip': no \[\[run.watch\]\] point 'tip'"):
         studies.load(product)
 

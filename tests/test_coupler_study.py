@@ -192,3 +192,14 @@ coupling.predictor = "constant"
     assert [m.params["limit"] for m in st.scenes[2].case.coupling.convergence] == [1e-6, 1e-6]
     assert st.scenes[0].case.run.output_dir == str(tmp_path / "runs" / "01-limit=0.01_aitken")
     assert main(["study", str(path), "--list"]) == 0 and not (tmp_path / "runs").exists()
+
+
+def test_scene_folders_take_the_participants_own_folders(tmp_path):
+    tree = {"run": {"output_dir": "x"}, "participants": {"fluid": {"work_dir": "build/runs/f"},
+                                                          "solid": {"output": {"dir": "vtx", "stress": True}}}}
+    out = studies.spec._redirected(tree, tmp_path / "01-base")
+    assert out["run"]["output_dir"] == str(tmp_path / "01-base")
+    assert out["participants"]["fluid"]["work_dir"] == str((tmp_path / "01-base" / "fluid").resolve())
+    assert out["participants"]["solid"]["output"] == {"dir": str((tmp_path / "01-base" / "solid").resolve()),
+                                                      "stress": True}
+    assert tree["participants"]["fluid"]["work_dir"] == "build/runs/f"

@@ -213,7 +213,9 @@ def expand(combine: str, varies: list[Vary]) -> list[tuple[str, list[Override]]]
 
 
 def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._=+-]+", "_", text).strip("_")[:60] or "scene"
+    """A scene's directory name from its label: short, because a participant may put a Unix
+    socket in it (the OpenFOAM link's ``.fsi.sock``; a socket path has at most 107 bytes)."""
+    return re.sub(r"[^A-Za-z0-9._=+-]+", "_", text).strip("_")[:24] or "scene"
 
 
 def _key(tree: dict) -> str:
@@ -223,13 +225,19 @@ def _key(tree: dict) -> str:
 
 
 def _redirected(tree: dict, out: Path) -> dict:
-    """The case tree with its run written to ``out`` and every participant's ``work_dir`` (the
-    fluid's case folder) to ``out/<participant>``."""
+    """The case tree with its run written to ``out`` and every participant's own folders, its
+    ``work_dir`` (the fluid's OpenFOAM case) and ``output.dir`` (the solid's VTX files), to
+    ``out/<participant>`` (absolute: a participant may read them relative to the case file)."""
     tree = copy.deepcopy(tree)
     tree["run"]["output_dir"] = str(out)
     for name, table in (tree.get("participants") or {}).items():
-        if isinstance(table, dict) and "work_dir" in table:
-            table["work_dir"] = str(out / name)
+        if not isinstance(table, dict):
+            continue
+        own = str(Path(out).resolve() / name)
+        if "work_dir" in table:
+            table["work_dir"] = own
+        if isinstance(table.get("output"), dict) and "dir" in table["output"]:
+            table["output"]["dir"] = own
     return tree
 
 

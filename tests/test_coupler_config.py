@@ -183,8 +183,9 @@ def test_accelerated_subset_must_be_iterated(tmp_path):
 # -- participant tables: one schema mechanism, one error type, the run's dt --------------------
 ROOT = Path(__file__).resolve().parents[1]
 FLAP = (ROOT / "cases/perpendicular_flap/case.toml").read_text()
-ARCH = (ROOT / "cases/aortic_arch/steady.toml").read_text()
-CASE_FILES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "cases").rglob("*.toml"))
+ARCH = (ROOT / "cases/aortic_arch/case.toml").read_text()
+CASE_FILES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "cases").rglob("*.toml")
+                    if "studies" not in p.parts)      # study files: checked by the study command
 
 
 def validate_cli(path):
@@ -255,13 +256,13 @@ def test_participants_receive_the_run_dt(tmp_path):
 
 def test_mesh_motion_table_checked_and_old_name_points_to_it(tmp_path):
     c = cfg.load(write(tmp_path, ARCH))
-    assert c.participants["fluid"].params["mesh_motion"]["method"] == "seed"
-    msg = error_of(tmp_path, ARCH.replace('method = "seed", n = 2', 'method = "seed", n = 12'))
+    assert c.participants["fluid"].params["mesh_motion"]["method"] == "distortionStiffened"
+    msg = error_of(tmp_path, ARCH.replace('method = "distortionStiffened", n = 2', 'method = "distortionStiffened", n = 12'))
     assert ": participants.fluid.mesh_motion.n: must be <= 10.0" in msg, msg
-    msg = error_of(tmp_path, ARCH.replace("t_ramp = 0.1 }", 't_ramp = 0.1, motion = { method = "seed" } }'))
+    msg = error_of(tmp_path, ARCH.replace("t_ramp = 0.1 }", 't_ramp = 0.1, motion = { method = "distortionStiffened" } }'))
     assert ": participants.fluid.generator_params.motion: renamed: give it as" in msg, msg
     assert "[participants.<name>.mesh_motion]" in msg, msg
-    msg = error_of(tmp_path, FLAP.replace("two_d = true", 'two_d = true\nmesh_motion = { method = "seed" }'))
+    msg = error_of(tmp_path, FLAP.replace("two_d = true", 'two_d = true\nmesh_motion = { method = "distortionStiffened" }'))
     assert ": participants.fluid.mesh_motion: generator 'cases.perpendicular_flap.fluid_case:generate' " \
            "takes no mesh-motion table" in msg, msg
 
@@ -272,7 +273,7 @@ def test_one_error_type_for_every_table(tmp_path):
 
     assert solid.ConfigError is cfg.ConfigError and motion.ConfigError is cfg.ConfigError
     with pytest.raises(cfg.ConfigError, match=r"case.toml: mesh_motion.nn: unknown key"):
-        motion.parse({"method": "seed", "nn": 2}, "case.toml")
+        motion.parse({"method": "distortionStiffened", "nn": 2}, "case.toml")
     with pytest.raises(cfg.ConfigError, match=r"case.toml: wet: must be an integer or an array"):
         solid.validate({**solid_table(), "wet": "left"}, "case.toml")
 

@@ -110,12 +110,9 @@ def _field(base: dict, given: dict | None, kind: str, gamg_cache: bool) -> dict:
     given = given or {}
     solver = given.get("solver")
     if solver is not None and solver != base.get("solver"):
-        for k in SOLVER_SPECIFIC:
-            out.pop(k, None)
-        out["solver"] = solver
-        out.update(COMPANION[kind][solver])
-        if solver == "GAMG":
-            out["cacheAgglomeration"] = gamg_cache
+        rest = {k: v for k, v in base.items() if k not in ("solver", *SOLVER_SPECIFIC)}
+        gamg = {"cacheAgglomeration": gamg_cache} if solver == "GAMG" else {}
+        out = {"solver": solver, **COMPANION[kind][solver], **gamg, **rest}
     for k, v in given.items():
         out[FOAM_NAMES[k]] = v
     return out

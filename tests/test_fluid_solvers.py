@@ -17,19 +17,15 @@ from fluid_openfoam.participant import OpenFOAMParticipant
 ROOT = Path(__file__).resolve().parents[1]
 FLAP = (ROOT / "cases" / "perpendicular_flap" / "case.toml").read_text()
 TUTORIAL_LIKE = """
+[participants.fluid.solvers]
+U = { solver = "smoothSolver", smoother = "symGaussSeidel", tolerance = 1e-6, rel_tol = 1e-4 }
+UFinal = { rel_tol = 0.0 }
 [participants.fluid.solvers.p]
 solver = "PCG"
 preconditioner = "DIC"
 tolerance = 1e-8
 rel_tol = 1e-3
 [participants.fluid.solvers.pFinal]
-rel_tol = 0.0
-[participants.fluid.solvers.U]
-solver = "smoothSolver"
-smoother = "symGaussSeidel"
-tolerance = 1e-6
-rel_tol = 1e-4
-[participants.fluid.solvers.UFinal]
 rel_tol = 0.0
 [participants.fluid.solvers.cellDisplacement]
 solver = "smoothSolver"

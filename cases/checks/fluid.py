@@ -6,7 +6,9 @@ build/checks/fluid.json and prints a table.
                               exactly (patch points vs points0 + d, every window)
   rollback_*_max_abs_diff     every window solved 3 times (2 deliberately wrong
                               displacements, then the right one) vs single passes: largest
-                              difference in the written U, p, phi and mesh points (Euler, backward)
+                              difference in the written U, p, phi and mesh points (Euler, backward;
+                              PCG on p, and _gamg, and the solver settings of
+                              check_rollback_settings: _smooth, _reltol, _..._consistent)
   parallel_force_rel_diff     2 ranks vs serial, total interface force, every window
   crash_detect_s              pimpleFoam killed mid-window: seconds until the participant raises
   bad_patch_error             the message for a misspelt patch, raised before any time step
@@ -96,18 +98,49 @@ def compare_runs(a: Path, b: Path) -> float:
     return worst
 
 
-def check_rollback(ddt: str, n_windows: int = 6, p_solver: str = "PCG") -> float:
+# solver settings (the case file's [participants.fluid.solvers] tables) whose rollback is checked
+SMOOTH = {"U": {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6, "rel_tol": 1e-4},
+          "cellDisplacement": {"solver": "smoothSolver", "smoother": "symGaussSeidel", "tolerance": 1e-6,
+                               "rel_tol": 1e-4, "min_iter": 2}}
+REL_TOL = {"p": {"rel_tol": 1e-3}, "pFinal": {"rel_tol": 0.0}}
+
+
+def check_rollback(ddt: str, n_windows: int = 6, p_solver: str = "PCG", solvers: dict | None = None,
+                   consistent: bool | None = None, tag: str = "") -> float:
     """Single passes vs every window solved three times. With p_solver="GAMG" the repeats
     differ at the level of the pressure tolerance even without the agglomeration cache: v1912's
     GAMG carries something from one solve to the next that the rollback cannot reach (measured:
     the same pcorr system from the same start took 35 iterations in one run and 21 in the
-    other); the checkpoint itself is exact, shown with PCG."""
-    kw = dict(dt=DT, end_time=1.0, ddt=ddt, p_solver=p_solver)
-    once = write_flap_fluid(flap_fluid_case(**kw), case_dir(f"once_{ddt}"))
+    other); the checkpoint itself is exact, shown with PCG. ``solvers`` / ``consistent``: the
+    case file's solver settings (fluid_openfoam/solver_settings.py) over the flap's."""
+    kw = dict(dt=DT, end_time=1.0, ddt=ddt, p_solver=p_solver, solvers=solvers or {}, consistent=consistent)
+    once = write_flap_fluid(flap_fluid_case(**kw), case_dir(f"once_{ddt}{tag}"))
     drive(OpenFOAMParticipant(once, two_d=True), n_windows)
-    thrice = write_flap_fluid(flap_fluid_case(**kw), case_dir(f"thrice_{ddt}"))
+    thrice = write_flap_fluid(flap_fluid_case(**kw), case_dir(f"thrice_{ddt}{tag}"))
     drive(OpenFOAMParticipant(thrice, two_d=True), n_windows, repeats=3)
     return compare_runs(once, thrice)
+
+
+def check_rollback_settings() -> dict:
+    """The rollback with the solver settings a case file may choose: smoothSolver /
+    symGaussSeidel for U and the motion (minIter 2), relTol 1e-3 on p (pFinal 0), both with
+    PIMPLE consistent, and relTol with GAMG."""
+    return {
+        "rollback_euler_max_abs_diff_smooth": check_rollback("Euler", solvers=SMOOTH, tag="_smooth"),
+        "rollback_euler_max_abs_diff_reltol": check_rollback("Euler", solvers=REL_TOL, tag="_reltol"),
+        "rollback_euler_max_abs_diff_smooth_reltol_consistent": check_rollback(
+            "Euler", solvers={**SMOOTH, **REL_TOL}, consistent=True, tag="_all"),
+        "rollback_backward_max_abs_diff_smooth_reltol_consistent": check_rollback(
+            "backward", solvers={**SMOOTH, **REL_TOL}, consistent=True, tag="_all"),
+        "rollback_euler_max_abs_diff_gamg_reltol": check_rollback("Euler", p_solver="GAMG", solvers=REL_TOL,
+                                                                  tag="_gamg_reltol"),
+    }
+
+
+# deterministic solvers: a repeated window is bit-identical (GAMG with relTol is not)
+EXACT_SETTINGS = ("rollback_euler_max_abs_diff_smooth", "rollback_euler_max_abs_diff_reltol",
+                  "rollback_euler_max_abs_diff_smooth_reltol_consistent",
+                  "rollback_backward_max_abs_diff_smooth_reltol_consistent")
 
 
 def check_parallel(diffusivity: str, n_windows: int = 5) -> float:
@@ -194,6 +227,7 @@ def main() -> int:
     res["rollback_euler_max_abs_diff"] = check_rollback("Euler")
     res["rollback_backward_max_abs_diff"] = check_rollback("backward")
     res["rollback_euler_max_abs_diff_gamg"] = check_rollback("Euler", p_solver="GAMG")
+    res.update(check_rollback_settings())
     res["parallel_force_rel_diff"] = check_parallel("uniform")
     res["parallel_force_rel_diff_inverseDistance"] = check_parallel("quadratic inverseDistance (flap)")
     res["crash_detect_s"] = check_crash()
@@ -203,17 +237,19 @@ def main() -> int:
     (OUT / "fluid.json").write_text(json.dumps(res, indent=2))
     goals = {"prescribed_motion_max_err": "<= 1e-9", "rollback_euler_max_abs_diff": "== 0.0",
              "rollback_backward_max_abs_diff": "== 0.0", "parallel_force_rel_diff": "<= 1e-8",
-             "crash_detect_s": "<= 5", "exchange_fraction": "< 0.02"}
-    print(f"{'check':36s} {'value':>14s}  goal")
+             "crash_detect_s": "<= 5", "exchange_fraction": "< 0.02",
+             **{k: "== 0.0" for k in EXACT_SETTINGS}}
+    print(f"{'check':56s} {'value':>14s}  goal")
     for k, v in res.items():
         if k == "prescribed_motion_force_per_window":
             continue
         val = f"{v:14.4g}" if isinstance(v, float) else f"{v!s:>14}"
-        print(f"{k:36s} {val}  {goals.get(k, '')}")
+        print(f"{k:56s} {val}  {goals.get(k, '')}")
     print(f"wrote {OUT / 'fluid.json'}")
     ok = (res["prescribed_motion_max_err"] <= 1e-9 and res["rollback_euler_max_abs_diff"] == 0.0
           and res["rollback_backward_max_abs_diff"] == 0.0 and res["parallel_force_rel_diff"] <= 1e-8
-          and res["crash_detect_s"] <= 5 and "flapp" in res["bad_patch_error"])
+          and res["crash_detect_s"] <= 5 and "flapp" in res["bad_patch_error"]
+          and all(res[k] == 0.0 for k in EXACT_SETTINGS))
     return 0 if ok else 1
 
 

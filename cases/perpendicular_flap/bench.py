@@ -5,6 +5,8 @@ run on this machine:
                    as lead in each window's first iteration)
   coupled_no_lead  the same without the lead (plain Jacobi sweeps)
   coupled_serial   the same serial-implicit (Gauss-Seidel), IQN-ILS on the displacement
+  coupled_one_solve  serial-implicit with the flap as lead (one fluid solve per window where the
+                   flap hardly responds to its window's load; coupler/schemes/lead.py)
   fluid_only       rigid.toml (flap rigid: no solid, no mesh motion)
   prescribed       replay.toml (fluid alone replaying the coupled run's recorded interface
                    displacements, one pass per window, no solid)
@@ -26,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from cases import bench_tools, runner
+from coupler.history import read as read_history
 from coupler.series import first_peak
 
 from .post import plot_tip
@@ -41,6 +44,17 @@ SERIAL_IQN = {"scheme": "serial-implicit", "lead": None,
               "acceleration": runner.Replace({"type": "iqn-ils", "initial_relaxation": 0.1, "reuse": 8,
                                               "filter": "QR2", "filter_limit": 1e-2, "data": ["Displacement"]})}
 
+# One fluid solve per window: the flap solves first with the predicted load, then fluid and flap
+# (serial-implicit, the flap as lead); accepted when the flap's new displacement agrees with the
+# one the fluid used (the case file's displacement measure, relative 5e-4).
+ONE_SOLVE = {"scheme": "serial-implicit", "participants": ["fluid", "solid"], "lead": ["solid"],
+             "convergence": [{"type": "relative", "data": "Displacement", "limit": 5e-4}]}
+
+
+def fluid_solves_per_window(history: Path) -> float:
+    """Mean over the windows of the fluid's solves (the history's /windows/solves/fluid)."""
+    return float(np.mean(read_history(history)["windows"]["solves"]["fluid"]))
+
 
 def scene_overrides(name: str, level: float) -> dict:
     """What scene ``name`` changes in its case file (beyond the run's directory and end)."""
@@ -52,6 +66,9 @@ def scene_overrides(name: str, level: float) -> dict:
         o["run"] = {"record": []}
     if name == "coupled_no_lead":      # the case file without its lead: plain Jacobi sweeps
         o["coupling"] = {"lead": None}
+        o["run"] = {"record": []}
+    if name == "coupled_one_solve":
+        o["coupling"] = ONE_SOLVE
         o["run"] = {"record": []}
     return o
 
@@ -66,6 +83,7 @@ def main(argv=None) -> int:
     for name, file, out in (("coupled", "case.toml", "flap_bench_coupled"),
                             ("coupled_no_lead", "case.toml", "flap_bench_coupled_no_lead"),
                             ("coupled_serial", "case.toml", "flap_bench_coupled_serial"),
+                            ("coupled_one_solve", "case.toml", "flap_bench_coupled_one_solve"),
                             ("fluid_only", "rigid.toml", "flap_bench_rigid"),
                             ("prescribed", "replay.toml", "flap_bench_replay")):
         case = bench_tools.scene(HERE / file, bench_tools.RUNS / out, scene_overrides(name, args.level),
@@ -76,13 +94,15 @@ def main(argv=None) -> int:
         rows.append({"scene": name, "level": args.level, "dt": case.run.dt, "scheme": case.coupling.scheme,
                      "accelerator": case.coupling.acceleration.type if case.coupling.acceleration else "-",
                      "iters_mean": r.iters_mean, "iters_max": r.iters_max, "wall_s": r.wall_s,
-                     "loop_s": r.loop_s})
+                     "loop_s": r.loop_s,
+                     "fluid_solves_per_window": fluid_solves_per_window(r.history) if r.history else None})
     tip = runner.read_csv(Path("build/runs/flap_bench_coupled/watch_tip.csv"))
     peak, peak_t = first_peak(tip["time"], tip["tip_x"])
     c = res["coupled"]
     out = {
         "first_peak": peak, "first_peak_time": peak_t,
         "iters_mean": c.iters_mean, "iters_max": c.iters_max,
+        "fluid_solves_per_window": fluid_solves_per_window(c.history),
         # ratios of the time-window loops (set-up: meshing, JIT, start-up excluded; in wall_s)
         "coupled_over_fluid_only": c.loop_s / res["fluid_only"].loop_s,
         "coupled_over_prescribed_motion": c.loop_s / res["prescribed"].loop_s,
@@ -95,12 +115,16 @@ def main(argv=None) -> int:
         "serial_implicit_iters_mean": res["coupled_serial"].iters_mean,
         "serial_implicit_over_prescribed_motion": res["coupled_serial"].loop_s / res["prescribed"].loop_s,
         "serial_vs_parallel_tip_max_rel_diff": tip_diff("flap_bench_coupled_serial"),
+        "one_solve_fluid_solves_per_window": fluid_solves_per_window(res["coupled_one_solve"].history),
+        "one_solve_over_prescribed_motion": res["coupled_one_solve"].loop_s / res["prescribed"].loop_s,
+        "one_solve_vs_parallel_tip_max_rel_diff": tip_diff("flap_bench_coupled_one_solve"),
         "wall_s": {k: v.wall_s for k, v in res.items()},
         "loop_s": {k: v.loop_s for k, v in res.items()},
         "time_split_coupled_s": c.times,
         "level": args.level, "end_time": args.end, "rows": rows,
     }
-    runner.print_table(rows, ["scene", "level", "dt", "scheme", "accelerator", "iters_mean", "iters_max", "wall_s", "loop_s"])
+    runner.print_table(rows, ["scene", "level", "dt", "scheme", "accelerator", "iters_mean", "iters_max",
+                              "fluid_solves_per_window", "wall_s", "loop_s"])
     print(f"first peak of tip_dx: {peak:.5f} m at t = {peak_t:.3f} s")
     print(f"coupled / fluid only = {out['coupled_over_fluid_only']:.2f}, "
           f"coupled / prescribed motion = {out['coupled_over_prescribed_motion']:.2f} (goal < 3); "

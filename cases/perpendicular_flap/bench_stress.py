@@ -1,6 +1,8 @@
 """`make stress-flap`: numerical stability of the coupling on the flap, the solid density
 lowered from 3000 (the case) to 42 and 1 (ever stronger added mass), for serial-explicit
-(seed 001's loose coupling), Aitken (serial-implicit) and IQN-ILS (parallel-implicit).
+(seed 001's loose coupling), Aitken (serial-implicit), IQN-ILS (parallel-implicit) and the
+one-solve option (serial-implicit IQN-ILS with the flap as lead: one fluid solve per window where
+the flap allows it, ordinary iterations where it does not).
 
 A run that diverges (non-finite data, a solver crash, an inverted or unacceptable cell caught
 by the fsiMeshQuality guard before the flow solve, or max iterations) stops with the reason;
@@ -19,12 +21,15 @@ import numpy as np
 from cases import bench_tools, runner
 from coupler.schemes.base import CouplingError
 
+from .bench import ONE_SOLVE, fluid_solves_per_window
+
 HERE = Path(__file__).resolve().parent
 SCHEMES = {
     "serial-explicit": {"scheme": "serial-explicit", "acceleration": None, "lead": None},
     "aitken": {"scheme": "serial-implicit", "lead": None,
                "acceleration": runner.Replace({"type": "aitken", "initial_relaxation": 0.1})},
     "iqn-ils": {"scheme": "parallel-implicit"},          # the case file's: IQN-ILS, flap as lead
+    "one-solve": ONE_SOLVE,
 }
 QUALITY = {"min_volume_ratio": 0.05, "max_non_orthogonality": 85.0}
 
@@ -40,7 +45,8 @@ def run_one(rho: float, name: str, end: float) -> dict:
     row = {"rho_s": rho, "coupling": name, "windows": case.run.windows}
     try:
         res = runner.run(case)
-        row.update(status="converged", iters_mean=res.iters_mean, iters_max=res.iters_max, wall_s=res.wall_s)
+        row.update(status="converged", iters_mean=res.iters_mean, iters_max=res.iters_max, wall_s=res.wall_s,
+                   fluid_solves_per_window=fluid_solves_per_window(res.history))
     except CouplingError as exc:
         lines = [ln for ln in str(exc).splitlines() if ln.strip()]
         row.update(status="diverged", reason=lines[0][:300],
@@ -69,7 +75,7 @@ def main(argv=None) -> int:
             rows.append(run_one(rho, name, args.end))
             print("   ", rows[-1].get("status"), rows[-1].get("reason", ""), flush=True)
     runner.print_table(rows, ["rho_s", "coupling", "status", "windows", "windows_done", "iters_mean",
-                              "iters_max", "final_tip_dx", "last_fluid_time_on_disk"])
+                              "iters_max", "fluid_solves_per_window", "final_tip_dx", "last_fluid_time_on_disk"])
     p = runner.write_json("stress_flap", {"end_time": args.end, "quality_thresholds": QUALITY, "rows": rows})
     print(f"wrote {p}")
     return 0

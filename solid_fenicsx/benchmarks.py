@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from mpi4py import MPI
+from .mpi import MPI
 
 import numpy as np
 import ufl

@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from mpi4py import MPI
+from .mpi import MPI
 
 from . import benchmarks as bm
 from .lame import lame_layers

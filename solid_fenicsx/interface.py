@@ -13,7 +13,7 @@ Parallel exchange goes through rank 0: :meth:`gather` collects each rank's owned
 
 from __future__ import annotations
 
-from mpi4py import MPI
+from .mpi import MPI
 
 import numpy as np
 from dolfinx import fem, mesh as dmesh

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -14,8 +15,12 @@ class Material:
     rho: float = 0.0
 
     def __post_init__(self):
-        if not (self.E > 0 and -1.0 < self.nu < 0.5 and self.rho >= 0):
-            raise ValueError(f"invalid material E={self.E}, nu={self.nu}, rho={self.rho}")
+        """E > 0, -1 < nu < 0.5 (a positive-definite isotropic strain energy) and rho >= 0,
+        all finite (inf and nan pass a bare comparison or give nan stiffnesses)."""
+        finite = all(math.isfinite(float(x)) for x in (self.E, self.nu, self.rho))
+        if not (finite and self.E > 0 and -1.0 < self.nu < 0.5 and self.rho >= 0):
+            raise ValueError(f"invalid material E={self.E}, nu={self.nu}, rho={self.rho}: needs finite "
+                             "E > 0, -1 < nu < 0.5, rho >= 0")
 
     @property
     def mu(self) -> float:

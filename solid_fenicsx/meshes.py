@@ -10,17 +10,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mpi4py import MPI  # noqa: F401  (before dolfinx / petsc4py)
+from .mpi import MPI  # noqa: F401  (before dolfinx / petsc4py)
 
 import numpy as np
 import dolfinx
 from dolfinx import mesh as dmesh
 
-# facet tags of the generated ring / tube meshes
-INNER, OUTER, SYM_X, SYM_Y, INLET, OUTLET = 1, 2, 3, 4, 5, 6
-INTERFACE0 = 10  # interfaces between layers: 10, 11, ...
-# facet tags of generated rectangles
-LEFT, RIGHT, BOTTOM, TOP = 1, 2, 3, 4
+# facet tags of the generated meshes, also known to the case-file check
+from .mesh_tags import BOTTOM, INLET, INNER, INTERFACE0, LEFT, OUTER, OUTLET, RIGHT, SYM_X, SYM_Y, TOP  # noqa: F401
 
 
 @dataclass

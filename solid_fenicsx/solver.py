@@ -26,7 +26,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mpi4py import MPI
+from .mpi import MPI
 
 import numpy as np
 import ufl

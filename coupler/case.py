@@ -2,9 +2,16 @@
 mappings, accelerator, measures, predictor, scheme, history -> run.
 
 Order of events (nothing starts before the case file is fully validated):
-construct participants (``from_config``) -> check their declared reads/writes against the
-[[data]] table -> ``start()`` every participant -> build every mapping once -> the scheme with
-its observers (timing, history, watch points, recorder, progress) -> run.
+construct participants (``from_config``; each is given ``run_dir`` and ``set_timeouts``) ->
+check their declared reads/writes against the [[data]] table -> on a resumed run,
+``resume_at(t, index)`` on every participant -> ``start()`` every participant -> build every
+mapping once -> on a resumed run, the coupler's saved state back (coupler/resume.py) -> the
+scheme with its observers (timing, history, watch points, recorder, progress, solve timeouts,
+the state writer) -> run. Whatever stops the set-up (an error, Ctrl-C) aborts every participant
+constructed so far, started or not.
+
+The output directory's policy (one run at a time, an earlier run kept unless asked) is the
+command line's (coupler/run_dir.py ``RunDir``); ``build`` writes where it is told.
 """
 
 from __future__ import annotations
@@ -16,12 +23,14 @@ from pathlib import Path
 import numpy as np
 
 from . import config as cfg
-from . import plugins
+from . import plugins, resume as resuming
 from .acceleration.wrapper import AcceleratedData
 from .convergence.criteria import Criteria
 from .history import History
 from .observers import DataRecorder, Progress, Timing, WatchPoint
+from .run_dir import HISTORY, RECORD, STATE
 from .schemes.base import CoupledData, CouplingError, Scheme, iterated_names
+from .timeouts import STARTUP_SOLVE_S, SolveTimeouts
 
 
 @dataclass
@@ -33,34 +42,48 @@ class Run:
     meshes: dict
     timing: Timing             # iterations and seconds of the run (one of scheme.observers)
     setup_time: float = 0.0
+    first_window: int = 1      # > 1: a resumed run
 
     def execute(self) -> list:
-        """Run every window; returns the scheme's observers."""
-        return self.scheme.run(self.case.run.windows, self.case.run.dt, self.case.run.t_start)
+        """Run every window (from ``first_window``); returns the scheme's observers."""
+        r = self.case.run
+        return self.scheme.run(r.windows, r.dt, r.t_start, first=self.first_window)
 
 
-def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, history: bool | None = None) -> Run:
+def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, history: bool | None = None,
+          resume: resuming.ResumePoint | None = None, on_participant=None) -> Run:
     """The run of a validated case: participants constructed and checked against [[data]],
-    then started, the mappings built, and the scheme assembled with its observers."""
+    then started, the mappings built, and the scheme assembled with its observers.
+    ``resume``: continue the run whose state it is (coupler/resume.py; the case is checked
+    against it first). ``on_participant(p)`` is told of every participant when it is
+    constructed (the command line's interrupt handling kills them on a second Ctrl-C)."""
     t0 = time.perf_counter()
-    parts = construct(case)
-    check_data(case, parts)
-    scheme_cls = plugins.plugin_class("schemes", case.coupling.scheme)
-    # the scheme decides which data are iterated; the accelerator works on those (or on a subset)
-    iterated = iterated_names(scheme_cls.parallel, case.coupling.order, case.data)
-    check_accelerated(case, iterated)
-    started: list[str] = []
+    out_dir = Path(output_dir or case.run.output_dir)
+    if resume is not None:
+        resuming.check_case(case, resume)
+    parts: dict = {}
     try:
-        meshes = start(case, parts, started)
+        construct(case, parts, out_dir, on_participant)
+        check_data(case, parts)
+        scheme_cls = plugins.plugin_class("schemes", case.coupling.scheme)
+        # the scheme decides which data are iterated; the accelerator works on those (or on a subset)
+        iterated = iterated_names(scheme_cls.parallel, case.coupling.order, case.data)
+        check_accelerated(case, iterated)
+        if resume is not None:
+            for name in case.coupling.order:
+                parts[name].resume_at(resume.t, resume.index)
+        meshes = start(case, parts)
         data = coupled_data(case, parts, meshes)
         cc = case.coupling
         algorithms = {"criteria": criteria(cc), "accelerator": accelerator(case, scheme_cls, iterated, data),
                       "predictor": plugins.create("predictors", cc.predictor.type, **cc.predictor.params)}
-        out_dir = Path(output_dir or case.run.output_dir)
+        if resume is not None:
+            resuming.restore(resume, data, algorithms["accelerator"])
         want_history = case.run.history if history is None else history
-        hist_path = out_dir / "history.h5" if want_history else None
+        hist_path = out_dir / HISTORY if want_history else None
         timing = Timing()
-        observers = [timing] + run_observers(case, data, meshes, parts, out_dir, hist_path, progress)
+        observers = [timing] + run_observers(case, data, meshes, parts, out_dir, hist_path, progress,
+                                             None if resume is None else resume.index)
         scheme = scheme_cls(
             parts, data, order=cc.order, **algorithms,
             max_iterations=cc.max_iterations, on_max_iterations=cc.on_max_iterations,
@@ -68,23 +91,38 @@ def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, hi
             **{key: getattr(cc, key) for key in scheme_cls.DEFAULTS},   # the scheme's own options
         )
     except BaseException as exc:
-        for name in started:
-            try:
-                parts[name].abort(f"set-up failed: {exc}")
-            except Exception:
-                pass
+        abort_all(parts, f"set-up failed: {type(exc).__name__}: {exc}")
         raise
-    return Run(case, parts, scheme, hist_path, meshes, timing, time.perf_counter() - t0)
+    first = 1 if resume is None else resume.index + 1
+    return Run(case, parts, scheme, hist_path, meshes, timing, time.perf_counter() - t0, first)
 
 
-def construct(case: cfg.CaseConfig) -> dict:
-    """Every participant constructed (not started) from its table."""
-    parts = {}
+def abort_all(parts: dict, reason: str) -> None:
+    """``abort`` on every constructed participant (started or not); their errors are ignored:
+    the set-up's own error is the one to report."""
+    for p in parts.values():
+        try:
+            p.abort(reason)
+        except Exception:
+            pass
+
+
+def construct(case: cfg.CaseConfig, parts: dict | None = None, run_dir: Path | None = None,
+              on_participant=None) -> dict:
+    """Every participant constructed (not started) from its table, into ``parts`` (so that
+    a set-up stopped halfway knows whom to abort); each gets ``run_dir`` and its timeouts."""
+    parts = {} if parts is None else parts
+    r = case.run
     for name, pc in case.participants.items():
         try:
-            parts[name] = pc.cls.from_config(name, dict(pc.params), case.path.parent)
+            p = pc.cls.from_config(name, dict(pc.params), case.path.parent)
         except (TypeError, ValueError) as exc:
             raise case.error(f"participants.{name}", f"cannot construct {pc.type!r}: {exc}") from None
+        parts[name] = p
+        if on_participant is not None:
+            on_participant(p)
+        p.run_dir = None if run_dir is None else Path(run_dir)
+        p.set_timeouts(r.solve_timeout if r.solve_timeout is not None else STARTUP_SOLVE_S, r.connect_timeout)
     return parts
 
 
@@ -113,14 +151,9 @@ def check_accelerated(case: cfg.CaseConfig, iterated: list[str]) -> None:
                              f"{bad} are not iterated by scheme {case.coupling.scheme!r} (iterated: {iterated})")
 
 
-def start(case: cfg.CaseConfig, parts: dict, started: list[str]) -> dict:
-    """``start()`` every participant in coupling order (``started`` names those that did, for
-    an abort); returns their interface meshes."""
-    meshes = {}
-    for name in case.coupling.order:
-        meshes[name] = parts[name].start()
-        started.append(name)
-    return meshes
+def start(case: cfg.CaseConfig, parts: dict) -> dict:
+    """``start()`` every participant in coupling order; returns their interface meshes."""
+    return {name: parts[name].start() for name in case.coupling.order}
 
 
 def coupled_data(case: cfg.CaseConfig, parts: dict, meshes: dict) -> list[CoupledData]:
@@ -170,9 +203,11 @@ def accelerator(case: cfg.CaseConfig, scheme_cls, iterated: list[str], data: lis
 
 
 def run_observers(case: cfg.CaseConfig, data: list[CoupledData], meshes: dict, parts: dict, out_dir: Path,
-                  hist_path: Path | None, progress) -> list:
-    """The history, the watch points and data recorder declared in [run], and the progress
-    printer (coupler/observers.py), in the order they are told of each window."""
+                  hist_path: Path | None, progress, resume: int | None = None) -> list:
+    """The history, the watch points and data recorder declared in [run], the progress
+    printer (coupler/observers.py), the solve timeouts (coupler/timeouts.py) and, last, the
+    state writer (coupler/resume.py), in the order they are told of each window. ``resume``:
+    the window a resumed run continues after (the files are continued, not rewritten)."""
     def writer_mesh(name):
         d = next(x for x in case.data if x.name == name)
         return meshes[d.writer][parts[d.writer].writes[name]].points
@@ -184,14 +219,16 @@ def run_observers(case: cfg.CaseConfig, data: list[CoupledData], meshes: dict, p
             "case": str(case.path), "scheme": cc.scheme,
             "accelerator": cc.acceleration.type if cc.acceleration else "none",
             "dt": case.run.dt, "windows": case.run.windows,
-        }))
-    obs += [WatchPoint(w.name, w.data, writer_mesh(w.data), w.point, out_dir / f"watch_{w.name}.csv")
+        }, resume=resume))
+    obs += [WatchPoint(w.name, w.data, writer_mesh(w.data), w.point, out_dir / f"watch_{w.name}.csv", resume)
             for w in case.run.watch]
     if case.run.record:
-        obs.append(DataRecorder(out_dir / "data.h5", case.run.record,
-                                {n: writer_mesh(n) for n in case.run.record}))
+        obs.append(DataRecorder(out_dir / RECORD, case.run.record,
+                                {n: writer_mesh(n) for n in case.run.record}, resume))
     if progress is not None and case.run.progress:
         obs.append(Progress(progress))
+    obs.append(SolveTimeouts(parts.values(), case.run.solve_timeout, case.run.connect_timeout))
+    obs.append(resuming.StateWriter(out_dir / STATE, resuming.fingerprint(case)))
     return obs
 
 

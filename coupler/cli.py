@@ -1,10 +1,18 @@
 """Command line: ``python -m coupler run CASE.toml`` (console script ``fsi-couple``).
 
-    run CASE.toml [--output DIR] [--windows N] [--no-history] [--quiet]
+    run CASE.toml [--output DIR] [--windows N] [--resume | --overwrite] [--no-history] [--quiet]
     validate CASE.toml          check the case file only (nothing is constructed or started)
     study STUDY.toml [--scenes N] [--list] [--no-plot]
                                 run (or continue) a study: scenes of a case against a reference
     types                       list plugin types and participant types
+
+``run`` holds the output directory for the run's length (coupler/run_dir.py: one run at a time,
+an earlier run kept unless ``--overwrite``, continued with ``--resume``, coupler/resume.py) and
+handles SIGINT and SIGTERM (coupler/interrupts.py). Exit codes: 0 done; 2 the case file or the
+output directory (another run holds it, an earlier run without --resume or --overwrite, not
+writable, nothing to resume); 3 the coupling failed (a participant died or failed, divergence,
+max iterations); 4 an output file could not be written; 130 / 143 interrupted by SIGINT /
+SIGTERM; 1 a bug (with its traceback).
 """
 
 from __future__ import annotations
@@ -12,22 +20,34 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from . import config as cfg
-from . import plugins
+from . import plugins, resume
+from .interrupts import Interrupts, exit_code
+from .observers import OutputError
 from .participant import ParticipantError
+from .run_dir import RunDir, RunDirError, check_writable, earlier_run
 from .schemes.base import CouplingError
 
+FAILURES = ((cfg.ConfigError, 2, "error"), (RunDirError, 2, "error"),
+            (CouplingError, 3, "coupling failed"), (ParticipantError, 3, "coupling failed"),
+            (OutputError, 4, "output failed"))
 
-def main(argv=None) -> int:
+
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="fsi-couple", description="Partitioned FSI coupler")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a case")
     r.add_argument("case")
     r.add_argument("--output", help="output directory (overrides run.output_dir)")
-    r.add_argument("--windows", type=int, help="run only the first N windows")
+    r.add_argument("--windows", type=int, help="run only up to window N")
+    mode = r.add_mutually_exclusive_group()
+    mode.add_argument("--resume", action="store_true",
+                      help="continue the run in the output directory after its last write window")
+    mode.add_argument("--overwrite", action="store_true", help="replace an earlier run in the output directory")
     r.add_argument("--no-history", action="store_true")
     r.add_argument("--quiet", action="store_true", help="no per-window progress lines")
     v = sub.add_parser("validate", help="validate a case file")
@@ -38,53 +58,104 @@ def main(argv=None) -> int:
     s.add_argument("--scenes", type=int, help="stop after the first N scenes (the reference runs first)")
     s.add_argument("--list", action="store_true", help="validate the study and list its scenes; run nothing")
     s.add_argument("--no-plot", action="store_true")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
     if args.cmd == "study":
         return study(args)
-
     if args.cmd == "types":
-        for kind in plugins.KINDS:
-            print(f"{kind:13s} {', '.join(plugins.available(kind))}")
-        print(f"{'participants':13s} {', '.join(sorted(plugins.participant_types()))}  (or 'package.module:Class')")
-        return 0
+        return types()
+    if args.cmd == "validate":
+        return validate(args)
+    return run(args)
+
+
+def types() -> int:
+    for kind in plugins.KINDS:
+        print(f"{kind:13s} {', '.join(plugins.available(kind))}")
+    print(f"{'participants':13s} {', '.join(sorted(plugins.participant_types()))}  (or 'package.module:Class')")
+    return 0
+
+
+def validate(args) -> int:
+    """``validate CASE.toml``: the whole case file, and that its output directory can be
+    written; says so when an earlier run is there (``run`` then needs --resume or --overwrite)."""
     try:
         case = cfg.load(args.case)
-    except cfg.ConfigError as exc:
+        out = Path(case.run.output_dir)
+        check_writable(out)
+    except (cfg.ConfigError, RunDirError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    if args.cmd == "validate":
-        print(f"{case.path}: valid ({case.coupling.scheme}, {case.run.windows} windows of {case.run.dt:g} s, "
-              f"participants {', '.join(case.coupling.order)})")
-        return 0
-    if args.windows:
-        case.run.windows = min(case.run.windows, args.windows)
+    print(f"{case.path}: valid ({case.coupling.scheme}, {case.run.windows} windows of {case.run.dt:g} s, "
+          f"participants {', '.join(case.coupling.order)})")
+    if earlier_run(out):
+        print(f"note: {out} holds an earlier run: `run` needs --resume (continue it) or --overwrite (replace it)")
+    return 0
+
+
+def run(args) -> int:
+    """``run CASE.toml``: the case validated, the output directory taken (run_dir.py), the run
+    built and executed; every way it can end mapped to its exit code and one message."""
+    rd, rc, status = None, 1, "failed: unexpected error"
+    with Interrupts() as interrupts:
+        try:
+            case = cfg.load(args.case)
+            if args.windows:
+                case.run.windows = min(case.run.windows, args.windows)
+            mode = "resume" if args.resume else "overwrite" if args.overwrite else "new"
+            rd = RunDir(Path(args.output or case.run.output_dir), mode, case=case.path)
+            rd.open()
+            print(execute(case, args, rd, interrupts), flush=True)
+            rc, status = 0, "done"
+        except KeyboardInterrupt as exc:
+            rc, status = exit_code(exc), f"interrupted ({str(exc) or 'SIGINT'})"
+            print(f"{status}: participants aborted, history kept up to the last accepted window"
+                  + resume_hint(args, rd), file=sys.stderr)
+        except tuple(f[0] for f in FAILURES) as exc:
+            rc, what = next((code, what) for kind, code, what in FAILURES if isinstance(exc, kind))
+            status = f"{what}: {exc}"
+            print(status, file=sys.stderr)
+        finally:
+            if rd is not None:
+                rd.close(status)
+    return rc
+
+
+def resume_hint(args, rd: RunDir | None) -> str:
+    """How to continue an interrupted run, if it wrote a state to continue from."""
+    if rd is None or not rd.lock.held or not rd.state_path.is_file():
+        return ""
+    output = f" --output {args.output}" if args.output else ""
+    return f"; continue it with: python -m coupler run {args.case}{output} --resume"
+
+
+def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> str:
+    """Build and run (resumed from the directory's state with ``--resume``); the summary line."""
     from .case import build
 
+    point = resume.load_point(rd.path) if args.resume else None
+    if point is not None:
+        print(f"resuming {rd.path} after window {point.index} (t = {point.t:g} s)", flush=True)
     n = case.run.windows
     progress = None if args.quiet else (lambda line: print(f"[{line.split()[1]:>5s}/{n}] {line}", flush=True))
     t0 = time.perf_counter()
-    try:
-        run = build(case, progress=progress, output_dir=args.output, history=False if args.no_history else None)
-        run.execute()
-    except cfg.ConfigError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except (CouplingError, ParticipantError) as exc:
-        print(f"coupling failed: {exc}", file=sys.stderr)
-        return 3
-    except KeyboardInterrupt:
-        print("interrupted: participants aborted, history kept up to the last accepted window", file=sys.stderr)
-        return 130
+    run = build(case, progress=progress, output_dir=rd.path, history=False if args.no_history else None,
+                resume=point, on_participant=interrupts.watch)
+    run.execute()
     t = run.timing
     wall = time.perf_counter() - t0
     it = np.array(t.iterations)
-    print(f"done: {len(it)} windows, {it.sum()} iterations (mean {it.mean():.2f}), wall {wall:.2f} s, "
-          f"coupler {t.coupler:.3f} s, " + ", ".join(f"{p} {s:.2f} s" for p, s in t.participants.items()))
+    line = (f"done: {len(it)} windows" + (f" (windows {run.first_window}-{n}, resumed)" if point else "")
+            + f", {it.sum()} iterations (mean {it.mean() if len(it) else 0:.2f}), wall {wall:.2f} s, "
+            f"coupler {t.coupler:.3f} s, " + ", ".join(f"{p} {s:.2f} s" for p, s in t.participants.items()))
     if t.warnings:
-        print(f"{len(t.warnings)} warning(s) recorded (windows accepted unconverged)")
+        line += f"\n{len(t.warnings)} warning(s) recorded (windows accepted unconverged)"
     if run.history_path:
-        print(f"history: {run.history_path}")
-    return 0
+        line += f"\nhistory: {run.history_path}"
+    return line
 
 
 def study(args) -> int:

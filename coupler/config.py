@@ -13,6 +13,7 @@ docs/coupler.md; the result is a tree of plain dataclasses that the case runner
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,8 @@ class RunConfig:
     progress: bool = True
     watch: list = field(default_factory=list)    # [WatchConfig]
     record: list = field(default_factory=list)   # data names recorded per window (data.h5)
+    solve_timeout: float | None = None           # s; None: derived from the first windows (coupler/timeouts.py)
+    connect_timeout: float | None = None         # s; None: each participant's own default
 
 
 @dataclass
@@ -127,6 +130,13 @@ WATCH = Table({
     "point": Key(kind=list, items=Key(kind=float), doc="2 or 3 coordinates"),
 }, rules=(_watch_point,))
 
+def _finite_times(values: dict, where: Where) -> None:
+    """Times must be finite numbers (nan and inf pass the unit check)."""
+    for k in ("dt", "end_time", "t_start", "solve_timeout", "connect_timeout"):
+        if k in values and not math.isfinite(values[k]):
+            raise where.at(k).err(f"must be a finite time, got {values[k]!r}")
+
+
 RUN = Table({
     "dt": Key(unit="time", above=0.0, doc="the window size"),
     "end_time": Key(None, unit="time"),
@@ -138,7 +148,9 @@ RUN = Table({
     "progress": Key(True),
     "watch": Key([], items=Key(table=WATCH)),
     "record": Key([], items=Key(kind=str)),
-})
+    "solve_timeout": Key(None, unit="time", above=0.0, doc="one participant solve's limit"),
+    "connect_timeout": Key(None, unit="time", above=0.0, doc="a participant's limit to connect in start()"),
+}, rules=(_finite_times,))
 
 COUPLING = Table({
     "scheme": Key(kind=str),
@@ -236,7 +248,7 @@ def _run(raw: dict, where: Where) -> RunConfig:
         output_dir=r.get("output_dir", default_dir), history=r["history"],
         write_interval=r["write_interval"], progress=r["progress"],
         watch=[WatchConfig(w["name"], w["data"], w["point"]) for w in r["watch"]],
-        record=r["record"])
+        record=r["record"], solve_timeout=r.get("solve_timeout"), connect_timeout=r.get("connect_timeout"))
 
 
 def _check_observed(run: RunConfig, names: list[str], where: Where) -> None:

@@ -11,7 +11,14 @@ Layout (all datasets grow along axis 0)::
     /windows/solves/<name>            solves of each participant in the window (a lead's pre-solve counts)
     /iterations/window, iteration, relaxation, residual/<data>, measure/<key>
     /warnings                          strings "window <n>: <text>"
-    attrs: as given (the case runner: case, scheme, accelerator, dt, windows)
+    attrs: as given (the case runner: case, scheme, accelerator, dt, windows); resumed: the
+           windows a resumed run continued after, comma-separated
+
+A window's rows are written whole or not at all: a write that fails (a full disk) or is
+interrupted is undone (every series cut back to the last accepted window) before the error
+goes on, as an :class:`~coupler.observers.OutputError` naming the file and the window. A resumed
+run reopens the file and cuts every series back to the window it continues after (rows,
+iterations and warnings of later windows are dropped), then appends.
 """
 
 from __future__ import annotations
@@ -21,7 +28,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .observers import IterationRecord, Observer, WindowRecord
+from .observers import IterationRecord, Observer, OutputError, WindowRecord
+from .run_dir import ResumeError
 
 _STR = h5py.string_dtype()
 
@@ -30,20 +38,53 @@ def _nan(value):
     return np.nan if value is None else value
 
 
-class History(Observer):
-    """The history file as an observer of the window loop (layout above)."""
+_WINDOW_SERIES = (("index", "i8"), ("time", "f8"), ("iterations", "i8"), ("converged", "i1"),
+                  ("relaxation", "f8"), ("wall_time", "f8"), ("coupler_time", "f8"),
+                  ("mapping_time", "f8"), ("acceleration_time", "f8"))
 
-    def __init__(self, path: str | Path, data: list[str], participants: list[str], attrs: dict | None = None):
+
+def _series(group) -> list:
+    """Every dataset below ``group``."""
+    out = []
+    group.visititems(lambda name, obj: out.append(obj) if isinstance(obj, h5py.Dataset) else None)
+    return out
+
+
+def _warning_window(text: str) -> int:
+    try:
+        return int(text.split(":", 1)[0].split()[1])
+    except (IndexError, ValueError):
+        return 0
+
+
+class History(Observer):
+    """The history file as an observer of the window loop (layout above). ``resume``: reopen
+    the file of the run being resumed and continue after window ``resume``."""
+
+    def __init__(self, path: str | Path, data: list[str], participants: list[str], attrs: dict | None = None,
+                 resume: int | None = None):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.f = h5py.File(self.path, "w")
-        for k, v in (attrs or {}).items():
-            self.f.attrs[k] = v if not isinstance(v, (list, tuple)) else ",".join(map(str, v))
         self.data, self.participants = list(data), list(participants)
+        try:
+            if resume is None:
+                self.path.parent.mkdir(parents=True, exist_ok=True)
+                self.f = h5py.File(self.path, "w")
+                self._layout()
+            else:
+                self.f = self._reopen(resume)
+            for k, v in (attrs or {}).items():
+                self.f.attrs[k] = v if not isinstance(v, (list, tuple)) else ",".join(map(str, v))
+            self.f.flush()
+        except OSError as exc:
+            raise OutputError(self.path, None, exc) from exc
+        self._pending: list = []   # (window index, IterationRecord) of the current window
+        self._window = 1
+        self.closed = False
+        self._commit()
+
+    def _layout(self) -> None:
         w = self.f.create_group("windows")
-        for k, dt in (("index", "i8"), ("time", "f8"), ("iterations", "i8"), ("converged", "i1"),
-                      ("relaxation", "f8"), ("wall_time", "f8"), ("coupler_time", "f8"),
-                      ("mapping_time", "f8"), ("acceleration_time", "f8")):
+        for k, dt in _WINDOW_SERIES:
             self._ds(w, k, dt)
         for d in self.data:
             self._ds(w.require_group("residual"), d, "f8")
@@ -57,9 +98,43 @@ class History(Observer):
             self._ds(it.require_group("residual"), d, "f8")
         it.create_group("measure")
         self._ds(self.f, "warnings", _STR)
-        self._pending: list = []   # (window index, IterationRecord) of the current window
-        self._window = 1
-        self.closed = False
+
+    def _reopen(self, window: int):
+        """The file of the run being resumed, cut back to ``window``."""
+        try:
+            f = h5py.File(self.path, "r+")
+        except (OSError, FileNotFoundError) as exc:
+            raise ResumeError(f"{self.path}: cannot reopen the history to resume: {exc}") from None
+        w = f["windows"]
+        missing = [f"residual/{d}" for d in self.data if d not in w["residual"]] + \
+                  [f"participant_time/{p}" for p in self.participants if p not in w["participant_time"]]
+        rows = int(np.count_nonzero(w["index"][()] <= window))
+        if missing or rows < window:
+            f.close()
+            why = f"it has no {', '.join(missing)}" if missing else f"it has {rows} windows"
+            raise ResumeError(f"{self.path}: cannot resume after window {window}: {why}")
+        iters = int(np.count_nonzero(f["iterations/window"][()] <= window))
+        kept = [t for t in f["warnings"].asstr()[()] if _warning_window(t) <= window]
+        self.f = f
+        self._cut(rows, iters, len(kept))
+        f["warnings"][:] = kept
+        resumed = str(f.attrs.get("resumed", ""))
+        f.attrs["resumed"] = f"{resumed},{window}" if resumed else str(window)
+        return f
+
+    def _commit(self) -> None:
+        """The current lengths are the accepted ones."""
+        self._rows = self.f["windows/index"].shape[0]
+        self._iters = self.f["iterations/window"].shape[0]
+        self._warnings = self.f["warnings"].shape[0]
+
+    def _cut(self, rows: int, iters: int, warnings: int) -> None:
+        """Every series back to ``rows`` windows, ``iters`` iterations, ``warnings`` warnings."""
+        for ds in _series(self.f["windows"]):
+            ds.resize((min(rows, ds.shape[0]),))
+        for ds in _series(self.f["iterations"]):
+            ds.resize((min(iters, ds.shape[0]),))
+        self.f["warnings"].resize((min(warnings, self.f["warnings"].shape[0]),))
 
     @staticmethod
     def _ds(group, name, dtype):
@@ -81,8 +156,23 @@ class History(Observer):
             self._pending.append((window.index, record))
 
     def window_accepted(self, scheme, window, record: WindowRecord) -> None:
+        """The window's row and iterations, whole or not at all, then a flush."""
         if self.closed:
             return
+        try:
+            self._write_window(window, record)
+            self.f.flush()
+        except BaseException as exc:
+            try:
+                self._cut(self._rows, self._iters, self._warnings)
+            except Exception:
+                pass
+            if isinstance(exc, OSError):
+                raise OutputError(self.path, window.index, exc) from exc
+            raise
+        self._commit()
+
+    def _write_window(self, window, record: WindowRecord) -> None:
         self._write_iterations()
         w, t = self.f["windows"], record.timings
         for k, v in (("index", window.index), ("time", window.t_end), ("iterations", record.iterations),
@@ -97,7 +187,6 @@ class History(Observer):
             self._append(w["solves"][p], record.solves.get(p, 0))
         if record.warning:
             self.warning(window.index, record.warning, flush=False)
-        self.f.flush()
 
     def run_finished(self, scheme, error) -> None:
         """Close the file; a failed run first records why, under the window it stopped in."""
@@ -141,9 +230,11 @@ class History(Observer):
 
     def close(self) -> None:
         if not self.closed:
-            self._write_iterations()
-            self.f.close()
             self.closed = True
+            try:
+                self._write_iterations()
+            finally:
+                self.f.close()
 
 
 def read(path: str | Path) -> dict:

@@ -19,11 +19,24 @@ last accepted window on disk. The HDF5 history (coupler/history.py) is one of th
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
 import numpy as np
+
+from .run_dir import ResumeError
+
+
+class OutputError(RuntimeError):
+    """Writing a run's output failed: the message names the file and the window; the file
+    keeps every window before it (the observers here undo a half-written window)."""
+
+    def __init__(self, path, window: int | None, error: BaseException):
+        when = f"window {window}" if window is not None else "before the first window"
+        super().__init__(f"{path}: {when}: cannot write: {getattr(error, 'strerror', None) or error}")
+        self.path, self.window = path, window
 
 
 @dataclass(frozen=True)
@@ -161,52 +174,133 @@ class Progress(Observer):
                         + "  ".join(f"{m} = {v:.2e}" for m, v in shown.items()) + flag)
 
 
+def _csv_line(values) -> bytes:
+    """One CSV row as the csv module writes it (CRLF line ends)."""
+    buf = io.StringIO()
+    csv.writer(buf).writerow(values)
+    return buf.getvalue().encode()
+
+
+def _csv_rows_end(path: Path, rows: int) -> int:
+    """The byte offset after the header and the first ``rows`` rows of a CSV file."""
+    data = path.read_bytes()
+    end = -1
+    for _ in range(rows + 1):
+        end = data.find(b"\n", end + 1)
+        if end < 0:
+            have = max(data.count(b"\n") - 1, 0)
+            raise ResumeError(f"{path}: has {have} windows, the state to resume is at window {rows}")
+    return end + 1
+
+
 class WatchPoint(Observer):
     """The value of a coupled data field at the interface point nearest to ``point``, every
     window, as CSV columns ``time, <name>_x, <name>_y[, <name>_z]``.
 
     ``points`` are the coordinates of the mesh the data lives on (the writer's mesh).
+    ``resume``: continue the file after window ``resume`` (later rows are dropped; a missing
+    file starts anew). A row is written whole or not at all (a failed write is cut off).
     """
 
-    def __init__(self, name: str, data: str, points: np.ndarray, point, path: Path):
+    def __init__(self, name: str, data: str, points: np.ndarray, point, path: Path, resume: int | None = None):
         self.name, self.data = name, data
         q = np.zeros(3)
         q[: len(point)] = point
         self.index = int(np.argmin(np.linalg.norm(np.asarray(points, float) - q, axis=1)))
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._fh = open(self.path, "w", newline="")
-        self._csv = csv.writer(self._fh)
-        self._header = False
+        self._header = resume is not None and self.path.is_file()
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            if self._header:
+                end = _csv_rows_end(self.path, resume)
+                self._fh = open(self.path, "r+b")
+                self._fh.truncate(end)
+                self._fh.seek(end)
+            else:
+                self._fh = open(self.path, "wb")
+        except OSError as exc:
+            raise OutputError(self.path, None, exc) from exc
+        self._committed = self._fh.tell()
 
     def window_accepted(self, scheme, window, record) -> None:
         v = np.asarray(scheme.data[self.data].value)[self.index]
-        if not self._header:
-            self._csv.writerow(["time"] + [f"{self.name}_{c}" for c in "xyz"[: len(v)]])
-            self._header = True
-        self._csv.writerow([repr(window.t_end)] + [repr(float(x)) for x in v])
-        self._fh.flush()
+        line = b"" if self._header else _csv_line(["time"] + [f"{self.name}_{c}" for c in "xyz"[: len(v)]])
+        line += _csv_line([repr(window.t_end)] + [repr(float(x)) for x in v])
+        try:
+            self._fh.write(line)
+            self._fh.flush()
+        except BaseException as exc:
+            self._cut()
+            if isinstance(exc, OSError):
+                raise OutputError(self.path, window.index, exc) from exc
+            raise
+        self._header = True
+        self._committed = self._fh.tell()
+
+    def _cut(self) -> None:
+        """Drop a half-written row."""
+        try:
+            self._fh.seek(self._committed)
+            self._fh.truncate()
+        except (OSError, ValueError):
+            pass
 
     def run_finished(self, scheme, error) -> None:
-        self._fh.close()
+        try:
+            self._fh.close()
+        except OSError:
+            pass
 
 
 class DataRecorder(Observer):
     """Every accepted window's values of the named data, appended to an HDF5 file
     (``/<data>`` of shape (windows, n, components), ``/time``); used to replay a run's
-    interface motion without its solid (coupler/reference/replay.py)."""
+    interface motion without its solid (coupler/reference/replay.py). ``resume``: continue the
+    file after window ``resume`` (a missing file starts anew)."""
 
-    def __init__(self, path: Path, names: list[str], points: dict[str, np.ndarray] | None = None):
+    def __init__(self, path: Path, names: list[str], points: dict[str, np.ndarray] | None = None,
+                 resume: int | None = None):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         self.names = list(names)
-        self.f = h5py.File(self.path, "w")
-        self.f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8")
-        for name, pts in (points or {}).items():   # the writer's mesh, for a replay
-            self.f.create_dataset(f"points/{name}", data=np.asarray(pts, float))
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            if resume is not None and self.path.is_file():
+                self.f = h5py.File(self.path, "r+")
+                self._truncate(resume, check=True)
+            else:
+                self.f = h5py.File(self.path, "w")
+                self.f.create_dataset("time", shape=(0,), maxshape=(None,), dtype="f8")
+                for name, pts in (points or {}).items():   # the writer's mesh, for a replay
+                    self.f.create_dataset(f"points/{name}", data=np.asarray(pts, float))
+        except OSError as exc:
+            raise OutputError(self.path, None, exc) from exc
+        self._rows = self.f["time"].shape[0]
+
+    def _truncate(self, rows: int, check: bool = False) -> None:
+        """Keep the first ``rows`` windows of every series."""
+        if check and self.f["time"].shape[0] < rows:
+            raise ResumeError(f"{self.path}: has {self.f['time'].shape[0]} windows, the state to resume is at "
+                              f"window {rows}")
+        for name in ["time"] + [n for n in self.names if n in self.f]:
+            ds = self.f[name]
+            ds.resize((min(rows, ds.shape[0]),) + ds.shape[1:])
 
     def window_accepted(self, scheme, window, record) -> None:
-        n = self.f["time"].shape[0]
+        try:
+            self._append(scheme, window)
+            self.f.flush()
+        except BaseException as exc:
+            try:
+                self._truncate(self._rows)
+            except Exception:
+                pass
+            if isinstance(exc, OSError):
+                raise OutputError(self.path, window.index, exc) from exc
+            raise
+        self._rows += 1
+
+    def _append(self, scheme, window) -> None:
+        n = self._rows
         self.f["time"].resize((n + 1,))
         self.f["time"][n] = window.t_end
         for name in self.names:
@@ -216,7 +310,6 @@ class DataRecorder(Observer):
             ds = self.f[name]
             ds.resize((n + 1,) + v.shape)
             ds[n] = v
-        self.f.flush()
 
     def run_finished(self, scheme, error) -> None:
         if self.f.id.valid:

@@ -16,7 +16,15 @@ data, ...) does five things:
 4. ``accept(window)``: the window is converged (or accepted); advance, write outputs if
    ``window.write`` says so.
 5. ``finish()``: stop cleanly; ``abort(reason)``: stop after an error, keeping what was
-   written so far.
+   written so far. ``abort`` may come at any time after construction: before ``start()``,
+   or while ``start()`` is being interrupted (Ctrl-C, SIGTERM); it must then end whatever
+   ``start()`` launched. ``kill()``: the second Ctrl-C; end every child process at once
+   (SIGKILL), without waiting or talking to it; it must not block.
+
+Around them, the runner (coupler/case.py) gives, right after construction: ``run_dir`` (the
+run's output directory, an attribute) and ``set_timeouts(solve, connect)``; on a resumed run it
+calls ``resume_at(t, index)`` before ``start()``. A participant writes its restart data in
+``accept`` of a write window (``window.write``), complete or absent (temporary name, rename).
 
 It also says what it can do (:class:`Needs`): whether it can checkpoint (implicit schemes
 require it; the others call ``save_state`` only on participants that can) and whether it
@@ -108,6 +116,9 @@ class Participant(abc.ABC):
     #   UNITS: dict      parameter -> dimension ("length", "time", "pressure", ...): the case
     #                    file may then give "5 mm" for it
     components: dict[str, int] = {}  # data name -> components per point (default 3)
+    run_dir = None                   # the run's output directory (a Path), set before start()
+    solve_timeout: float | None = None     # s, set_timeouts(): one solve's limit (None: none)
+    connect_timeout: float | None = None   # s, set_timeouts(): start()'s limit to connect
 
     def __init__(self):
         self._pending: dict[str, np.ndarray] | None = None
@@ -163,6 +174,33 @@ class Participant(abc.ABC):
         """Stop cleanly after the last window."""
 
     def abort(self, reason: str) -> None:
-        """Stop after an error; keep everything written so far."""
+        """Stop after an error; keep everything written so far. Called on every constructed
+        participant, also before ``start()`` or after an interrupted ``start()``."""
         self.finish()
+
+    def kill(self) -> None:
+        """End every process of this participant at once (the second Ctrl-C: the coupler exits
+        right after, without ``abort``). Must not block or raise. Default: nothing to kill."""
+
+    # -- run set-up (coupler/case.py) -------------------------------------------------------------
+    def set_timeouts(self, solve: float | None, connect: float | None) -> None:
+        """The case's ``[run] solve_timeout`` and ``connect_timeout`` (s): called before
+        ``start()``, and again when the coupler has derived the solve timeout from the first
+        windows. A participant that waits for another process must give up a solve
+        (``solve_begin`` to ``solve_end``) after ``solve`` seconds and ``start()``'s connection
+        after ``connect`` seconds, raising :class:`ParticipantError` with its name and its log's
+        tail. ``None``: no solve limit / the participant's own connect default (kept here)."""
+        self.solve_timeout = solve
+        if connect is not None:
+            self.connect_timeout = connect
+
+    def resume_at(self, t: float, index: int) -> None:
+        """Continue a run after write window ``index`` (ended at time ``t``), from the restart
+        data written in ``accept`` of that window. Called before ``start()``, which then
+        restores that state instead of the initial one and deletes nothing. ``index`` may be
+        an earlier write window than the last one the participant wrote (the coupler's state
+        is written after every participant accepted): keep the restart data of all write
+        windows, or at least of the last two. Default: this type cannot resume."""
+        raise ParticipantError(f"participant {self.name!r} ({type(self).__name__}) cannot resume: "
+                               "it does not implement resume_at()")
 

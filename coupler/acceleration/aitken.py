@@ -63,5 +63,13 @@ class Aitken(Accelerator):
         self._r_prev = r.copy()
         return omega * r
 
+    def get_state(self) -> dict:
+        """The last factor (the next window starts from it); the residual is per window."""
+        return {**super().get_state(), "omega_last": self._omega_last}
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        self._omega_last = state["omega_last"]
+
 
 PLUGIN = Aitken

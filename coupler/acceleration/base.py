@@ -6,6 +6,9 @@ Life cycle per time window, driven by the coupling scheme only::
     dx = update(r, x)                  # each non-converged iteration: x_next = x + dx
     end_window()                       # the window was accepted (store data for reuse)
 
+``get_state()`` / ``set_state(state)`` between windows: what carries over to the next window
+(the reused columns, a factor, a Jacobian), for a resumed run (coupler/resume.py).
+
 ``r = x~ - x`` is the residual of the fixed-point operator x~ = H(x). ``weights`` (set by the
 wrapper for each window, None = unit) scale the inner products: the accelerator then works in the
 norm ||W r||, which is how parallel schemes balance data of different magnitudes.
@@ -39,6 +42,17 @@ class Accelerator:
 
     def end_window(self) -> None:
         pass
+
+    # -- state between windows (coupler/resume.py) ----------------------------------------------
+    def get_state(self) -> dict:
+        """What the next window depends on, as a tree of numbers and arrays: written at every
+        write window so that a resumed run goes on exactly as an uninterrupted one."""
+        return {"relaxation": self.relaxation, "weights": self.weights}
+
+    def set_state(self, state: dict) -> None:
+        """Restore what :meth:`get_state` gave (between windows)."""
+        self.relaxation = state["relaxation"]
+        self.weights = None if state["weights"] is None else np.array(state["weights"], float)
 
     # -- helpers --------------------------------------------------------------------------------
     def _w(self, v: np.ndarray) -> np.ndarray:

@@ -74,5 +74,14 @@ class IQNIMVJ(QuasiNewton):
         self._Jinv = J + (dX - J @ V) @ Z
         self._last = None
 
+    def get_state(self) -> dict:
+        """The quasi-Newton state and the inverse Jacobian carried between windows."""
+        return {**super().get_state(), "Jinv": self._Jinv}
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        self._Jinv = None if state["Jinv"] is None else np.array(state["Jinv"], float)
+        self._last = None
+
 
 PLUGIN = IQNIMVJ

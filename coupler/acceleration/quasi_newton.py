@@ -242,6 +242,36 @@ class QuasiNewton(Accelerator):
     def _on_end_window(self) -> None:  # override point (IMVJ stores its Jacobian here)
         pass
 
+    def get_state(self) -> dict:
+        """The kept columns V, W (oldest first) with their Gram matrix exactly as built (so
+        that a resumed run solves the same least-squares problems), their window tags, the
+        window counter and the weights the Gram matrix was built with."""
+        k = self._k
+        cols = None
+        if self._Vb is not None:
+            cols = {"m": self._Vb.shape[0], "V": self._Vb[:, :k].copy(), "W": self._Wb[:, :k].copy(),
+                    "G": self._G[:k, :k].copy(), "tag": list(self._tag)}
+        return {**super().get_state(), "columns": cols, "win": self._win, "gram_weights": self._gram_weights,
+                "columns_used": self.columns_used}
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        cols = state["columns"]
+        self._Vb = self._Wb = self._G = None
+        self._k, self._tag = 0, []
+        if cols is not None:
+            self._alloc(int(cols["m"]))
+            k = len(cols["tag"])
+            j = max(k - self.max_columns, 0)   # max_columns lowered since: the newest are kept
+            self._Vb[:, :k - j], self._Wb[:, :k - j] = cols["V"][:, j:], cols["W"][:, j:]
+            self._G[:k - j, :k - j] = cols["G"][j:, j:]
+            self._k, self._tag = k - j, [int(t) for t in cols["tag"][j:]]
+        self._win = int(state["win"])
+        gw = state["gram_weights"]
+        self._gram_weights = None if gw is None else np.array(gw, float)
+        self.columns_used = int(state["columns_used"])
+        self._r_prev = self._xt_prev = None
+
     # -- the fixed algorithm --------------------------------------------------------------------
     def _use_gram(self, m: int, k: int) -> bool:
         if self.solver == "auto":

@@ -75,3 +75,15 @@ class AcceleratedData:
 
     def end_window(self) -> None:
         self.acc.end_window()
+
+    def get_state(self) -> dict:
+        """The per-data scales (a window whose data are all zero keeps the last ones) and the
+        accelerator's state (coupler/resume.py)."""
+        return {"names": list(self.names), "scale": [self._scale[n] for n in self.names],
+                "accelerator": self.acc.get_state()}
+
+    def set_state(self, state: dict) -> None:
+        if list(state["names"]) != self.names:
+            raise ValueError(f"accelerated data {state['names']} in the state, {self.names} now")
+        self._scale = {n: float(s) for n, s in zip(self.names, state["scale"])}
+        self.acc.set_state(state["accelerator"])

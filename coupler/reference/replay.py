@@ -43,3 +43,6 @@ class ReplayParticipant(Participant):
         if abs(self.times[n] - window.t_end) > 1e-9 * max(1.0, abs(window.t_end)):
             raise ValueError(f"replay: window {window.index} ends at {window.t_end}, recorded {self.times[n]}")
         return {self.data: self.values[n].copy()}
+
+    def resume_at(self, t, index):
+        """Nothing to restore: window n replays record n (start() checks the file)."""

@@ -6,7 +6,7 @@ mass, and a "solid" whose displacement responds to the force pointwise.
     solid:  d_j = c * F_j / A_j               (per node, F mapped conservatively)
 
 With m_a c > 1 the Gauss-Seidel iteration diverges (like strong added mass) and the fixed point
-is d = c f0 / (1 + m_a c) where the meshes match.
+is d = c f0 / (1 + m_a c) where the meshes match. Neither has a state: both resume anywhere.
 """
 
 from __future__ import annotations
@@ -34,6 +34,9 @@ class SyntheticFluid(Participant):
         d = inputs["displacement"]
         return {"force": (self.f0 - self.m * d) * self.areas[:, None]}
 
+    def resume_at(self, t, index):
+        """Nothing to restore: the force depends on the window's input alone."""
+
 
 class SyntheticSolid(Participant):
     reads = {"force": "nodes"}
@@ -51,6 +54,9 @@ class SyntheticSolid(Participant):
 
     def solve(self, window, inputs):
         return {"displacement": self.c * inputs["force"] / self.areas[:, None]}
+
+    def resume_at(self, t, index):
+        """Nothing to restore: the displacement depends on the window's input alone."""
 
 
 def cylinder_cloud(n_theta: int, n_z: int, radius=0.005, length=0.05, shift=0.0):

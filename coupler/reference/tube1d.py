@@ -19,6 +19,11 @@ of docs/references.md section 3,  a = a0 (2 / (2 - p / (rho_f c0^2)))^2  <=>  p 
 with the Moens-Korteweg speed c0 = sqrt(E h / (2 rho_f r0)), optionally with wall inertia
 (the "dynamic variant"):  rho_s h r'' + 2 rho_f c0^2 (1 - r0 / r) = p,  backward Euler.
 
+Restart (coupler/resume.py, NumpyRestart): at every write window each side writes its accepted
+state (fluid: u, p, a; wall: r, v) to ``<run_dir>/restart/<name>/<window>.npz``; a resumed run
+reads it back before ``start()`` and goes on bit-identically (the Newton iterations start from
+the accepted state, as they do in an uninterrupted run).
+
 Interface: both sides use one mesh of the cell centres (x_i, 0, 0). Data: ``pressure``
 (n, 1) in Pa (fluid -> wall) and ``displacement`` (n, 1), the radial wall displacement r - r0
 in m (wall -> fluid).
@@ -37,6 +42,7 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from ..participant import InterfaceMesh, Participant, ParticipantError, Window
+from ..resume import NumpyRestart
 
 TUBE_DEFAULTS = {
     "length": 0.05,        # m
@@ -61,7 +67,7 @@ def cell_centres(length: float, n: int) -> np.ndarray:
     return (np.arange(n) + 0.5) * dx
 
 
-class TubeFluid(Participant):
+class TubeFluid(NumpyRestart, Participant):
     """Quasi-1-D incompressible tube flow; reads ``displacement``, writes ``pressure``."""
 
     DEFAULTS = {
@@ -106,8 +112,20 @@ class TubeFluid(Participant):
         self.u, self.pr, self.a = self.u_old.copy(), self.p_old.copy(), self.a_old.copy()
         self._guess = (self.u.copy(), self.pr.copy())
         self._ckpt = None
+        self.apply_restart()
         pts = np.column_stack([cell_centres(self.L, n), np.zeros(n), np.zeros(n)])
         return {"tube": InterfaceMesh("tube", pts)}
+
+    def restart_state(self) -> dict:
+        """The accepted state (the next Newton solve starts from it) and the counters."""
+        return {"u": self.u_old, "p": self.p_old, "a": self.a_old,
+                "counts": np.array([self.newton_iterations, self.solves])}
+
+    def set_restart_state(self, state: dict) -> None:
+        self.u_old, self.p_old, self.a_old = (np.array(state[k], float) for k in ("u", "p", "a"))
+        self.u, self.pr, self.a = self.u_old.copy(), self.p_old.copy(), self.a_old.copy()
+        self._guess = (self.u.copy(), self.pr.copy())
+        self.newton_iterations, self.solves = (int(c) for c in state["counts"])
 
     # -- discretisation -----------------------------------------------------------------------
     def _residual(self, u, p, a, p_in, p_out, dt, fluxes=False):
@@ -206,6 +224,7 @@ class TubeFluid(Participant):
 
     def accept(self, window: Window):
         self.u_old, self.p_old, self.a_old = self.u.copy(), self.pr.copy(), self.a.copy()
+        self.write_restart(window)
 
     # -- diagnostics --------------------------------------------------------------------------
     def volume(self) -> float:
@@ -219,7 +238,7 @@ class TubeFluid(Participant):
         return float(q[0]), float(q[-1])
 
 
-class TubeWall(Participant):
+class TubeWall(NumpyRestart, Participant):
     """Ring-model wall; reads ``pressure``, writes ``displacement`` (radial, m)."""
 
     DEFAULTS = {**TUBE_DEFAULTS, "rho_s": 0.0}  # rho_s > 0: dynamic variant with wall inertia
@@ -247,8 +266,17 @@ class TubeWall(Participant):
         self.v_old = np.zeros(n)
         self.r, self.v = self.r_old.copy(), self.v_old.copy()
         self._ckpt = None
+        self.apply_restart()
         pts = np.column_stack([cell_centres(float(self.p["length"]), n), np.zeros(n), np.zeros(n)])
         return {"tube": InterfaceMesh("tube", pts)}
+
+    def restart_state(self) -> dict:
+        """The accepted ring radii and velocities (the next solve starts from them)."""
+        return {"r": self.r_old, "v": self.v_old}
+
+    def set_restart_state(self, state: dict) -> None:
+        self.r_old, self.v_old = np.array(state["r"], float), np.array(state["v"], float)
+        self.r, self.v = self.r_old.copy(), self.v_old.copy()
 
     def solve(self, window: Window, inputs):
         p = np.asarray(inputs["pressure"], float).reshape(self.n)
@@ -283,3 +311,4 @@ class TubeWall(Participant):
 
     def accept(self, window: Window):
         self.r_old, self.v_old = self.r.copy(), self.v.copy()
+        self.write_restart(window)

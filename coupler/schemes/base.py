@@ -159,11 +159,12 @@ class Scheme:
         notify(self.observers, event, self, *args)
 
     # -- the fixed loop ------------------------------------------------------------------------
-    def run(self, n_windows: int, dt: float, t0: float = 0.0) -> list:
-        """Run ``n_windows`` windows of size ``dt`` from ``t0``; returns the observers."""
+    def run(self, n_windows: int, dt: float, t0: float = 0.0, first: int = 1) -> list:
+        """Run windows ``first`` .. ``n_windows`` of size ``dt``, window n starting at
+        t0 + (n - 1) dt (``first`` > 1: a resumed run, coupler/resume.py); returns the observers."""
         try:
             self.notify("run_started")
-            for n in range(1, n_windows + 1):
+            for n in range(first, n_windows + 1):
                 self.run_window(n, t0 + (n - 1) * dt, dt, last=(n == n_windows))
         except BaseException as exc:
             self.abort(exc)

@@ -12,6 +12,10 @@ the interface mesh are returned on every rank, identical.
 A linear wall factorises its operator once and reuses the factors for every iteration and
 window (only the right-hand side changes; the solver's own business, see solver.py); the time
 integration is Newmark / generalised-alpha (seed 001, Eqs. 22-24).
+
+Restart (issue 17): when the runner gives a run directory (``run_dir``), every write window's
+``accept`` writes the solver state to ``<run_dir>/restart/<name>/<index>.npz`` (restart.py);
+``resume_at(t, index)`` before ``start()`` makes ``start()`` continue from that file.
 """
 
 from __future__ import annotations
@@ -19,13 +23,15 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from mpi4py import MPI
+from .mpi import MPI
 
 import numpy as np
 
-from coupler.participant import InterfaceMesh, Needs, Participant, Window
+from coupler.participant import InterfaceMesh, Needs, Participant, ParticipantError, Window
+from coupler.resume import restart_file
 
 from . import config as wall_config
+from . import restart
 from .interface import VertexInterface
 from .meshes import WallMesh, gmsh_file_mesh, rectangle_mesh, ring_mesh
 from .solver import WallSolver
@@ -56,6 +62,8 @@ class FenicsxWallParticipant(Participant):
         if (solver is None) == (config is None):
             raise ValueError("give exactly one of solver= or config=")
         self._config = wall_config.validate(config, source, key) if config is not None else None
+        if self._config is not None:
+            wall_config.check_mesh_file(self._config, source, key)
         c = self._config or {}
         self.name = c.get("name", name)
         self.load = c.get("load", load)
@@ -76,6 +84,8 @@ class FenicsxWallParticipant(Participant):
         self.iface = None
         self.writer = None
         self._state = None
+        self._where = (source, key)   # for errors found when the mesh is built
+        self._resume: tuple[float, int] | None = None
 
     @classmethod
     def from_config(cls, name, params: dict | None = None, case_dir=None, *,
@@ -121,18 +131,48 @@ class FenicsxWallParticipant(Participant):
             gravity=c.get("gravity"), newton_rtol=newton["rtol"], newton_atol=newton["atol"],
             newton_max_it=newton["max_it"], warm_start=newton["warm_start"])
 
+    def _check_built_mesh(self) -> None:
+        """The table's tags against the built mesh (validate checks them before, where the
+        mesh is known without building it: mesh_tags.py)."""
+        wall, comm = self.solver.wall, self.solver.comm
+        facets = set().union(*comm.allgather(set(np.unique(wall.facet_tags.values).tolist())))
+        cells = set().union(*comm.allgather(set(np.unique(wall.cell_tags.values).tolist())))
+        wall_config.check_built(self._config, facets, cells, self.solver.gdim, *self._where)
+
     # -- contract -----------------------------------------------------------------------------
+    def resume_at(self, t: float, index: int) -> None:
+        """Continue after window ``index`` (ended at ``t``): :meth:`start` loads its restart
+        file. Called before start(); the file must be there."""
+        if self.run_dir is None:
+            raise ParticipantError(f"{self.name}: cannot resume without a run directory (run_dir)")
+        path = restart_file(self, index)
+        if not path.is_file():
+            raise ParticipantError(f"{self.name}: no restart file for window {index}: {path}")
+        self._resume = (float(t), int(index))
+
     def start(self) -> dict[str, InterfaceMesh]:
         t0 = time.perf_counter()
         if self.solver is None:
             self.solver = self._build_solver()
+            self._check_built_mesh()
         self.iface = VertexInterface(self.solver, self.wet)
+        if self._resume is not None:
+            t, index = self._resume
+            restart.load(self.solver, restart_file(self, index), t, index)
         if self.output_cfg:
-            from .output import WallOutput
-            o = self.output_cfg
-            self.writer = WallOutput(self.solver, o["dir"], stress=o.get("stress", True), axis=o.get("axis"))
+            self.writer = self._output()
         self.timings["start"] = time.perf_counter() - t0
         return {self.mesh_name: InterfaceMesh(self.mesh_name, self.iface.points)}
+
+    def _output(self):
+        """VTX writers in ``output.dir``; a resumed run writes into ``resumed_at_<index>/``
+        there (a VTX file cannot be appended to: the earlier run's files stay as they are)."""
+        from .output import WallOutput
+        o = self.output_cfg
+        directory = Path(o["dir"])
+        if self._resume is not None:
+            directory = directory / f"resumed_at_{self._resume[1]:06d}"
+        return WallOutput(self.solver, directory, stress=o.get("stress", True), axis=o.get("axis"))
 
     def solve(self, window: Window, inputs):
         t0 = time.perf_counter()
@@ -164,8 +204,12 @@ class FenicsxWallParticipant(Participant):
 
     def accept(self, window: Window) -> None:
         self.solver.accept()
-        if self.writer is not None and window.write:
+        if not window.write:
+            return
+        if self.writer is not None:
             self.writer.write(window.t_end)
+        if self.run_dir is not None:
+            restart.write(self.solver, restart_file(self, window.index), window.t_end, window.index)
 
     def finish(self) -> None:
         if self.writer is not None:

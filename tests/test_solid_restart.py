@@ -118,6 +118,22 @@ def test_restart_files_complete_and_named(tmp_path):
     assert meta["index"] == N and meta["t"] == t_end(N) and meta["model"] == "linear" and meta["ranks"] == 1
 
 
+def test_resumed_output_goes_next_to_the_earlier_one(tmp_path):
+    """VTX files cannot be appended to: the resumed run writes its own beside the first run's."""
+    table = dict(FLAP, output={"dir": str(tmp_path / "vtx"), "stress": False})
+    first = wall(table, tmp_path)
+    first.start()
+    run(first, range(1, N + 1))
+    first.finish()
+    again = wall(table, tmp_path)
+    again.resume_at(t_end(N), N)
+    again.start()
+    run(again, range(N + 1, N + 4))
+    again.finish()
+    assert (tmp_path / "vtx" / "displacement.bp").is_dir()
+    assert (tmp_path / "vtx" / f"resumed_at_{N:06d}" / "displacement.bp").is_dir()
+
+
 def test_resume_errors_name_the_file(tmp_path):
     with pytest.raises(ParticipantError, match="cannot resume without a run directory"):
         wall(FLAP, None).resume_at(t_end(N), N)

@@ -2,10 +2,12 @@
 windows against one stopped after window N (its restart file written at that write window),
 rebuilt from the same table, resumed at N and run to 2N.
 
-The resumed windows are bit-identical (exact equality asserted): the restart file holds the
-accepted state d_n, v_n, a_n and the loads of the accepted window exactly (float64 copies, no
-arithmetic), the rebuilt wall assembles the same matrices and its LU solver gets the same matrix
-on the same partition, and every window then computes from the same numbers."""
+Serially the resumed windows are bit-identical (exact equality asserted): the restart file
+holds the accepted state d_n, v_n, a_n and the loads of the accepted window exactly (float64
+copies, no arithmetic), the rebuilt wall assembles the same matrices, its LU solver gets the
+same matrix, and every window then computes from the same numbers. On 2 ranks the round trip
+through the file is exact, the continuation within the solver's own run-to-run round-off (see
+the 2-rank test)."""
 
 import json
 import os
@@ -79,6 +81,10 @@ def state(p) -> dict:
     return {k: np.asarray(v) for k, v in p.solver.get_state().items()}
 
 
+def same(a: dict, b: dict) -> bool:
+    return all(np.array_equal(a[k], b[k]) for k in a)
+
+
 def uninterrupted_and_resumed(table, tmp: Path):
     full = wall(table, tmp / "full")
     full.start()
@@ -89,18 +95,18 @@ def uninterrupted_and_resumed(table, tmp: Path):
     resumed = wall(table, tmp / "stopped")
     resumed.resume_at(t_end(N), N)
     resumed.start()
-    return full, reference, resumed, run(resumed, range(N + 1, 2 * N + 1))
+    loaded = same(state(stopped), state(resumed))          # the round trip through the file
+    return full, reference, resumed, run(resumed, range(N + 1, 2 * N + 1)), loaded
 
 
 @pytest.mark.parametrize("name", sorted(WALLS))
 def test_resumed_wall_is_bit_identical(name, tmp_path):
-    full, reference, resumed, again = uninterrupted_and_resumed(WALLS[name], tmp_path)
+    full, reference, resumed, again, loaded = uninterrupted_and_resumed(WALLS[name], tmp_path)
+    assert loaded
     assert np.abs(reference[N - 1]).max() > 1e-6               # the state at the stop is not trivial
     for k, (a, b) in enumerate(zip(reference[N:], again), N + 1):
         assert np.array_equal(a, b), f"window {k}"
-    s, r = state(full), state(resumed)
-    for key in s:
-        assert np.array_equal(s[key], r[key]), key
+    assert same(state(full), state(resumed))
     # the restart file matters: the same windows from rest differ
     fresh = wall(WALLS[name], None)
     fresh.start()
@@ -174,10 +180,10 @@ from solid_fenicsx.mpi import MPI
 
 tmp = Path(sys.argv[1])
 out = {{}}
-full, reference, resumed, again = t.uninterrupted_and_resumed(t.FLAP, tmp / "two")
-out["windows_equal"] = all(np.array_equal(a, b) for a, b in zip(reference[t.N:], again))
-s, r = t.state(full), t.state(resumed)
-out["states_equal"] = all(bool(MPI.COMM_WORLD.allreduce(int(np.array_equal(s[k], r[k])), op=MPI.MIN)) for k in s)
+full, reference, resumed, again, loaded = t.uninterrupted_and_resumed(t.FLAP, tmp / "two")
+out["loaded_exactly"] = bool(MPI.COMM_WORLD.allreduce(int(loaded), op=MPI.MIN))
+out["max_d"] = max(float(np.abs(a).max()) for a in reference)
+out["max_diff"] = max(float(np.abs(a - b).max()) for a, b in zip(reference[t.N:], again))
 serial = t.wall(t.FLAP, tmp / "serial")          # the restart file a serial run wrote
 serial.resume_at(t.t_end(t.N), t.N)
 serial.start()
@@ -187,10 +193,15 @@ if MPI.COMM_WORLD.rank == 0:
 """
 
 
-def test_two_ranks_resume_bit_identically_and_read_a_serial_restart(tmp_path):
-    """On 2 ranks: the resumed windows equal the uninterrupted ones exactly; a restart file
-    written by a serial run loads on 2 ranks to the same interface state (nodes matched by
-    coordinates, values copied)."""
+def test_two_ranks_resume_and_read_a_serial_restart(tmp_path):
+    """On 2 ranks: the state loaded from the file equals the state written, exactly, on every
+    rank; a restart file written by a serial run loads on 2 ranks to the same interface state
+    (nodes matched by coordinates, values copied, exactly). The resumed windows equal the
+    uninterrupted ones within 1e-12 max |d|, not exactly: the 2-rank solve itself is not
+    bit-reproducible on a loaded machine (MUMPS's parallel factorisation depends on the order
+    in which messages arrive): two uninterrupted 2-rank runs of these windows were measured
+    to differ by up to 6.5e-19 m, 1.5e-15 of max |d| (serial runs did not differ in 12
+    repetitions under the same load). The bound is 1000 times that."""
     serial = wall(FLAP, tmp_path / "serial")
     serial.start()
     run(serial, range(1, N + 1))
@@ -203,7 +214,8 @@ def test_two_ranks_resume_bit_identically_and_read_a_serial_restart(tmp_path):
                        timeout=300, cwd=ROOT)
     assert r.returncode == 0, r.stderr[-3000:]
     out = json.loads([ln for ln in r.stdout.splitlines() if ln.startswith("RESULT")][0][len("RESULT"):])
-    assert out["windows_equal"] and out["states_equal"]
+    assert out["loaded_exactly"]
+    assert out["max_diff"] <= 1e-12 * out["max_d"], out
     for k, v in expected.items():
         assert np.array_equal(np.array(out["loaded"][k]), v), k
 

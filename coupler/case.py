@@ -59,8 +59,9 @@ def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, hi
     constructed (the command line's interrupt handling kills them on a second Ctrl-C)."""
     t0 = time.perf_counter()
     out_dir = Path(output_dir or case.run.output_dir)
+    want_history = case.run.history if history is None else history
     if resume is not None:
-        resuming.check_case(case, resume)
+        resuming.check_case(case, resume, out_dir / HISTORY if want_history else None)
     parts: dict = {}
     try:
         construct(case, parts, out_dir, on_participant)
@@ -79,7 +80,6 @@ def build(case: cfg.CaseConfig, progress=None, output_dir: str | None = None, hi
                       "predictor": plugins.create("predictors", cc.predictor.type, **cc.predictor.params)}
         if resume is not None:
             resuming.restore(resume, data, algorithms["accelerator"])
-        want_history = case.run.history if history is None else history
         hist_path = out_dir / HISTORY if want_history else None
         timing = Timing()
         observers = [timing] + run_observers(case, data, meshes, parts, out_dir, hist_path, progress,

@@ -163,21 +163,27 @@ def study(args) -> int:
     from . import study as studies
 
     try:
-        st = studies.load(args.study)
-        if args.list:
-            for tag, sc in [("ref", st.reference)] + [(str(i), sc) for i, sc in enumerate(st.scenes, 1)]:
-                shared = f" (the same case as {sc.same_as!r})" if sc.same_as else ""
-                print(f"[{tag}] {sc.label}: {sc.dir}{shared}")
-            print(f"{st.path}: valid ({len(st.scenes)} scenes and the reference, combine {st.combine})")
-            return 0
-        studies.run(st, limit=args.scenes, plot=not args.no_plot, echo=lambda line: print(line, flush=True))
+        with Interrupts():
+            return run_study(studies, args)
     except cfg.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted: finished scenes keep their marker; run the same command again to continue",
-              file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        print(f"interrupted ({str(exc) or 'SIGINT'}): finished scenes keep their marker; run the same command "
+              "again to continue", file=sys.stderr)
+        return exit_code(exc)
+
+
+def run_study(studies, args) -> int:
+    """List or run the study (SIGTERM, like SIGINT, stops it after the scene's abort)."""
+    st = studies.load(args.study)
+    if args.list:
+        for tag, sc in [("ref", st.reference)] + [(str(i), sc) for i, sc in enumerate(st.scenes, 1)]:
+            shared = f" (the same case as {sc.same_as!r})" if sc.same_as else ""
+            print(f"[{tag}] {sc.label}: {sc.dir}{shared}")
+        print(f"{st.path}: valid ({len(st.scenes)} scenes and the reference, combine {st.combine})")
+        return 0
+    studies.run(st, limit=args.scenes, plot=not args.no_plot, echo=lambda line: print(line, flush=True))
     return 0
 
 

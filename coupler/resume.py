@@ -120,9 +120,10 @@ def fingerprint(case) -> dict:
             "predictor": cc.predictor.type}
 
 
-def check_case(case, point: ResumePoint) -> None:
+def check_case(case, point: ResumePoint, history: Path | None = None) -> None:
     """The case file may change the number of windows, tolerances and outputs, not what the
-    saved state means; and it must ask for more windows than the run has."""
+    saved state means; and it must ask for more windows than the run has. ``history``: the
+    history file the resumed run continues (it must be there)."""
     now, was = fingerprint(case), point.state.get("case", {})
     for key, value in now.items():
         if was.get(key) != value:
@@ -131,6 +132,9 @@ def check_case(case, point: ResumePoint) -> None:
     if point.index >= case.run.windows:
         raise RunDirError(f"{point.path.parent}: the run has {point.index} windows already and the case asks for "
                           f"{case.run.windows}: nothing to resume (raise run.end_time or run.windows to go on)")
+    if history is not None and not Path(history).is_file():
+        raise ResumeError(f"{history}: missing: the resumed run would continue it (the run had no history: "
+                          "resume with --no-history)")
 
 
 def scheme_state(scheme, window, case_fingerprint: dict) -> dict:

@@ -200,3 +200,12 @@ def test_participant_without_resume_says_so():
     with pytest.raises(ParticipantError, match="'solid' \\(Plain\\) cannot resume"):
         p.resume_at(0.01, 10)
     p.kill()   # the default kill hook does nothing and does not fail
+
+
+def test_resume_needs_the_history_it_continues(tmp_path, capsys):
+    case, out = tube_file(tmp_path), tmp_path / "run"
+    assert run_cli(case, out, "--windows", "20", "--no-history") == 0
+    assert run_cli(case, out, "--resume") == 2
+    assert "history.h5: missing" in capsys.readouterr().err
+    assert run_cli(case, out, "--resume", "--no-history") == 0
+    assert read_tree(out / "coupler_state.npz")["index"] == 40

@@ -198,8 +198,8 @@ def test_two_ranks_resume_and_read_a_serial_restart(tmp_path):
     rank; a restart file written by a serial run loads on 2 ranks to the same interface state
     (nodes matched by coordinates, values copied, exactly). The resumed windows equal the
     uninterrupted ones within 1e-12 max |d|, not exactly: the 2-rank solve itself is not
-    bit-reproducible on a loaded machine (MUMPS's parallel factorisation depends on the order
-    in which messages arrive): two uninterrupted 2-rank runs of these windows were measured
+    bit-reproducible on a loaded machine (most likely MUMPS's dynamic scheduling of its parallel
+    factorisation, which follows the order in which messages arrive): two uninterrupted 2-rank runs of these windows were measured
     to differ by up to 6.5e-19 m, 1.5e-15 of max |d| (serial runs did not differ in 12
     repetitions under the same load). The bound is 1000 times that."""
     serial = wall(FLAP, tmp_path / "serial")

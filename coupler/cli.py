@@ -38,6 +38,7 @@ FAILURES = ((cfg.ConfigError, 2, "error"), (RunDirError, 2, "error"),
 
 
 def parser() -> argparse.ArgumentParser:
+    """The commands and their options (module docstring)."""
     ap = argparse.ArgumentParser(prog="fsi-couple", description="Partitioned FSI coupler")
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="run a case")
@@ -62,6 +63,7 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """The command line; returns the exit code."""
     args = parser().parse_args(argv)
     if args.cmd == "study":
         return study(args)
@@ -73,6 +75,7 @@ def main(argv=None) -> int:
 
 
 def types() -> int:
+    """``types``: every plugin type and participant type that resolves."""
     for kind in plugins.KINDS:
         print(f"{kind:13s} {', '.join(plugins.available(kind))}")
     print(f"{'participants':13s} {', '.join(sorted(plugins.participant_types()))}  (or 'package.module:Class')")

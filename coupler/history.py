@@ -51,6 +51,7 @@ def _series(group) -> list:
 
 
 def _warning_window(text: str) -> int:
+    """The window of a warning ``window <n>: ...`` (0 if it names none)."""
     try:
         return int(text.split(":", 1)[0].split()[1])
     except (IndexError, ValueError):
@@ -83,6 +84,7 @@ class History(Observer):
         self._commit()
 
     def _layout(self) -> None:
+        """The empty series of a new file (module docstring)."""
         w = self.f.create_group("windows")
         for k, dt in _WINDOW_SERIES:
             self._ds(w, k, dt)
@@ -173,6 +175,7 @@ class History(Observer):
         self._commit()
 
     def _write_window(self, window, record: WindowRecord) -> None:
+        """The buffered iterations, the window's row and its warning."""
         self._write_iterations()
         w, t = self.f["windows"], record.timings
         for k, v in (("index", window.index), ("time", window.t_end), ("iterations", record.iterations),

@@ -46,6 +46,7 @@ class Interrupts:
         self._previous: dict = {}
 
     def watch(self, participant) -> None:
+        """Kill ``participant`` too if a second signal comes."""
         self.participants.append(participant)
 
     def __enter__(self) -> "Interrupts":
@@ -60,6 +61,7 @@ class Interrupts:
         self._previous.clear()
 
     def _handle(self, signum, frame) -> None:
+        """First signal: raise; second: force; a third during the kill: exit at once."""
         self.received += 1
         if self.received == 1:
             raise Interrupted(signum)

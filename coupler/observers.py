@@ -223,6 +223,7 @@ class WatchPoint(Observer):
         self._committed = self._fh.tell()
 
     def window_accepted(self, scheme, window, record) -> None:
+        """The window's row (with the header first), flushed; cut off again if it fails."""
         v = np.asarray(scheme.data[self.data].value)[self.index]
         line = b"" if self._header else _csv_line(["time"] + [f"{self.name}_{c}" for c in "xyz"[: len(v)]])
         line += _csv_line([repr(window.t_end)] + [repr(float(x)) for x in v])
@@ -286,6 +287,7 @@ class DataRecorder(Observer):
             ds.resize((min(rows, ds.shape[0]),) + ds.shape[1:])
 
     def window_accepted(self, scheme, window, record) -> None:
+        """The window's values, flushed; every series cut back if that fails."""
         try:
             self._append(scheme, window)
             self.f.flush()
@@ -300,6 +302,7 @@ class DataRecorder(Observer):
         self._rows += 1
 
     def _append(self, scheme, window) -> None:
+        """One more row of ``time`` and of every recorded data."""
         n = self._rows
         self.f["time"].resize((n + 1,))
         self.f["time"][n] = window.t_end

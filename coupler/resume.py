@@ -59,6 +59,7 @@ def _flatten(value, arrays: dict):
 
 
 def _unflatten(meta, arrays):
+    """The tree of :func:`_flatten`'s JSON part with its arrays put back."""
     if isinstance(meta, dict):
         if set(meta) == {_ARRAY}:
             return np.array(arrays[meta[_ARRAY]])
@@ -173,6 +174,7 @@ class StateWriter(Observer):
         self.path, self.fingerprint = Path(path), case_fingerprint
 
     def window_accepted(self, scheme, window, record) -> None:
+        """At a write window: the state, atomically (OutputError naming it if that fails)."""
         if not window.write:
             return
         try:
@@ -197,9 +199,11 @@ class NumpyRestart:
     _restart: dict | None = None
 
     def restart_state(self) -> dict:
+        """The accepted state as a tree of arrays (override)."""
         raise NotImplementedError
 
     def set_restart_state(self, state: dict) -> None:
+        """Take the state of :meth:`restart_state` back, in ``start()`` (override)."""
         raise NotImplementedError
 
     def write_restart(self, window) -> None:
@@ -227,6 +231,7 @@ class NumpyRestart:
         self._restart = tree["state"]
 
     def apply_restart(self) -> None:
+        """At the end of ``start()``: the state read by :meth:`resume_at`, if any."""
         if self._restart is not None:
             self.set_restart_state(self._restart)
             self._restart = None

@@ -84,6 +84,7 @@ def _alive(holder: dict) -> bool:
 
 
 def _describe(holder: dict) -> str:
+    """``pid <pid> on <host> since <time> (<command>)`` of a lock's content."""
     since = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(holder.get("started", 0)))
     cmd = holder.get("command")
     return f"pid {holder.get('pid')} on {holder.get('host')} since {since}" + (f" ({cmd})" if cmd else "")
@@ -234,6 +235,7 @@ class RunDir:
 
     @property
     def state_path(self) -> Path:
+        """The coupler's state file of this directory (coupler/resume.py)."""
         return self.path / STATE
 
     def __enter__(self) -> "RunDir":
@@ -244,6 +246,7 @@ class RunDir:
         self.close("done" if exc is None else f"stopped: {type(exc).__name__}: {exc}")
 
     def open(self) -> None:
+        """Probe, create, lock, apply the mode, mark the run as running (RunDirError if not)."""
         check_writable(self.path)
         try:
             self.path.mkdir(parents=True, exist_ok=True)
@@ -275,11 +278,17 @@ class RunDir:
         """Remove the coupler's own files of an earlier run, the state first (a half-cleared
         directory can never be resumed); participants' outputs are theirs to replace."""
         for p in [self.state_path, self.path / HISTORY, self.path / RECORD, self.path / MARKER,
-                  *sorted(self.path.glob(WATCH_GLOB))]:
-            p.unlink(missing_ok=True)
-        shutil.rmtree(self.path / RESTART, ignore_errors=True)
+                  *sorted(self.path.glob(WATCH_GLOB)), self.path / RESTART]:
+            try:
+                if p.is_dir() and not p.is_symlink():
+                    shutil.rmtree(p)
+                else:
+                    p.unlink(missing_ok=True)
+            except OSError as exc:
+                raise RunDirError(f"{p}: cannot remove the earlier run's file (--overwrite): {exc.strerror}") from None
 
     def _mark(self, status: str) -> None:
+        """``run.json``: this run's case, mode, process, start (and end) and ``status``."""
         marker = {"case": self.case, "mode": self.mode, "pid": os.getpid(), "host": socket.gethostname(),
                   "started": time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(self.started)), "status": status}
         if status != "running":

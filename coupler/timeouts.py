@@ -45,6 +45,7 @@ class SolveTimeouts(Observer):
         self.value = solve if solve is not None else STARTUP_SOLVE_S
 
     def window_accepted(self, scheme, window, record) -> None:
+        """One more measured window; after the last of them, the derived limit is given."""
         if self.explicit is not None or len(self.samples) >= MEASURED_WINDOWS:
             return
         self.samples.append(record.timings.wall / max(record.iterations, 1))

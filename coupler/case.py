@@ -219,7 +219,7 @@ def run_observers(case: cfg.CaseConfig, data: list[CoupledData], meshes: dict, p
             "case": str(case.path), "scheme": cc.scheme,
             "accelerator": cc.acceleration.type if cc.acceleration else "none",
             "dt": case.run.dt, "windows": case.run.windows,
-        }, resume=resume))
+        }, resume=resume, flush_s=case.run.history_flush))
     obs += [WatchPoint(w.name, w.data, writer_mesh(w.data), w.point, out_dir / f"watch_{w.name}.csv", resume)
             for w in case.run.watch]
     if case.run.record:

@@ -32,6 +32,7 @@ class RunConfig:
     t_start: float = 0.0
     output_dir: str = ""
     history: bool = True
+    history_flush: float = 1.0                   # s between history batches (0: every window)
     write_interval: int = 0
     progress: bool = True
     watch: list = field(default_factory=list)    # [WatchConfig]
@@ -144,6 +145,7 @@ RUN = Table({
     "t_start": Key(0.0, unit="time"),
     "output_dir": Key(None, kind=str),
     "history": Key(True),
+    "history_flush": Key(1.0, unit="time", low=0.0, doc="longest time between two history writes (0: every window)"),
     "write_interval": Key(0, low=0),
     "progress": Key(True),
     "watch": Key([], items=Key(table=WATCH)),
@@ -245,7 +247,7 @@ def _run(raw: dict, where: Where) -> RunConfig:
     default_dir = f"build/runs/{Path(where.path).parent.name or 'case'}"
     return RunConfig(
         dt=r["dt"], windows=r.get("windows") or _windows(r, where), t_start=r["t_start"],
-        output_dir=r.get("output_dir", default_dir), history=r["history"],
+        output_dir=r.get("output_dir", default_dir), history=r["history"], history_flush=r["history_flush"],
         write_interval=r["write_interval"], progress=r["progress"],
         watch=[WatchConfig(w["name"], w["data"], w["point"]) for w in r["watch"]],
         record=r["record"], solve_timeout=r.get("solve_timeout"), connect_timeout=r.get("connect_timeout"))

@@ -1,6 +1,11 @@
 """Per-window coupling history in HDF5 (h5py): an observer of the window loop
-(coupler/observers.py), flushed after every accepted window so that a crashed or killed run
-keeps everything up to its last accepted window, and the reason it stopped.
+(coupler/observers.py). Accepted windows are kept in memory and written in one batch (one
+resize per series, then a flush) at every write window, at the end of the run, after an error
+or an interrupt, and otherwise at most ``flush_s`` seconds after the last batch (``[run]
+history_flush``, default 1 s; 0 writes every window). A window's rows then cost a few
+microseconds instead of a resize of every series (about 10 ms per window on the flap); a run
+killed with SIGKILL loses at most the last ``flush_s`` seconds of rows, one that stops in any
+other way keeps every accepted window and the reason it stopped.
 
 Layout (all datasets grow along axis 0)::
 
@@ -14,15 +19,15 @@ Layout (all datasets grow along axis 0)::
     attrs: as given (the case runner: case, scheme, accelerator, dt, windows); resumed: the
            windows a resumed run continued after, comma-separated
 
-A window's rows are written whole or not at all: a write that fails (a full disk) or is
-interrupted is undone (every series cut back to the last accepted window) before the error
-goes on, as an :class:`~coupler.observers.OutputError` naming the file and the window. A resumed
+A batch is written whole or not at all: a write that fails (a full disk) or is interrupted is
+undone (every series cut back to the last written batch) before the error goes on, as an :class:`~coupler.observers.OutputError` naming the file and the window. A resumed
 run reopens the file and cuts every series back to the window it continues after (rows,
 iterations and warnings of later windows are dropped), then appends.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import h5py
@@ -63,8 +68,9 @@ class History(Observer):
     the file of the run being resumed and continue after window ``resume``."""
 
     def __init__(self, path: str | Path, data: list[str], participants: list[str], attrs: dict | None = None,
-                 resume: int | None = None):
+                 resume: int | None = None, flush_s: float = 1.0):
         self.path = Path(path)
+        self.flush_s = float(flush_s)
         self.data, self.participants = list(data), list(participants)
         try:
             if resume is None:
@@ -78,7 +84,9 @@ class History(Observer):
             self.f.flush()
         except OSError as exc:
             raise OutputError(self.path, None, exc) from exc
-        self._pending: list = []   # (window index, IterationRecord) of the current window
+        self._pending: list = []   # (window index, IterationRecord) not yet written
+        self._windows: list = []   # (Window, WindowRecord) accepted, not yet written
+        self._last_write = time.monotonic()
         self._window = 1
         self.closed = False
         self._commit()
@@ -143,53 +151,72 @@ class History(Observer):
         return group.create_dataset(name, shape=(0,), maxshape=(None,), dtype=dtype, chunks=(256,))
 
     @staticmethod
-    def _append(ds, value):
+    def _append(ds, values: list):
+        """``values`` appended to the series ``ds`` (one resize)."""
         n = ds.shape[0]
-        ds.resize((n + 1,))
-        ds[n] = value
+        ds.resize((n + len(values),))
+        ds[n:] = values
 
     # -- events (coupler/observers.py) ----------------------------------------------------------
     def window_started(self, scheme, window) -> None:
         self._window = window.index
 
     def iteration_done(self, scheme, window, record: IterationRecord) -> None:
-        """Buffered in memory; written with the window's record (one resize per dataset)."""
+        """Kept in memory; written with the window rows of its batch (one resize per series)."""
         if not self.closed:
             self._pending.append((window.index, record))
 
     def window_accepted(self, scheme, window, record: WindowRecord) -> None:
-        """The window's row and iterations, whole or not at all, then a flush."""
+        """Kept in memory; the batch is written at a write window or when ``flush_s`` is up."""
         if self.closed:
             return
+        self._windows.append((window, record))
+        if window.write or time.monotonic() - self._last_write >= self.flush_s:
+            self.write_batch()
+
+    def write_batch(self) -> None:
+        """The accepted windows and iterations not yet written, whole or not at all, then a
+        flush."""
+        if self.closed or not (self._windows or self._pending):
+            return
+        last = self._windows[-1][0].index if self._windows else self._window
         try:
-            self._write_window(window, record)
+            self._write_iterations()
+            self._write_windows()
             self.f.flush()
         except BaseException as exc:
+            self._windows, self._pending = [], []     # not on disk; the run stops with the error
             try:
                 self._cut(self._rows, self._iters, self._warnings)
             except Exception:
                 pass
             if isinstance(exc, OSError):
-                raise OutputError(self.path, window.index, exc) from exc
+                raise OutputError(self.path, last, exc) from exc
             raise
+        self._windows, self._pending = [], []
+        self._last_write = time.monotonic()
         self._commit()
 
-    def _write_window(self, window, record: WindowRecord) -> None:
-        """The buffered iterations, the window's row and its warning."""
-        self._write_iterations()
-        w, t = self.f["windows"], record.timings
-        for k, v in (("index", window.index), ("time", window.t_end), ("iterations", record.iterations),
-                     ("converged", int(record.converged)), ("relaxation", _nan(record.relaxation)),
-                     ("wall_time", t.wall), ("coupler_time", t.coupler), ("mapping_time", t.mapping),
-                     ("acceleration_time", t.acceleration)):
-            self._append(w[k], v)
+    def _write_windows(self) -> None:
+        """The batch's window rows (one resize per series) and their warnings."""
+        rows = self._windows
+        if not rows:
+            return
+        w = self.f["windows"]
+        for k, get in (("index", lambda n, r: n.index), ("time", lambda n, r: n.t_end),
+                       ("iterations", lambda n, r: r.iterations), ("converged", lambda n, r: int(r.converged)),
+                       ("relaxation", lambda n, r: _nan(r.relaxation)), ("wall_time", lambda n, r: r.timings.wall),
+                       ("coupler_time", lambda n, r: r.timings.coupler), ("mapping_time", lambda n, r: r.timings.mapping),
+                       ("acceleration_time", lambda n, r: r.timings.acceleration)):
+            self._append(w[k], [get(n, r) for n, r in rows])
         for d in self.data:
-            self._append(w["residual"][d], record.residuals.get(d, np.nan))
+            self._append(w["residual"][d], [r.residuals.get(d, np.nan) for _, r in rows])
         for p in self.participants:
-            self._append(w["participant_time"][p], t.participants.get(p, 0.0))
-            self._append(w["solves"][p], record.solves.get(p, 0))
-        if record.warning:
-            self.warning(window.index, record.warning, flush=False)
+            self._append(w["participant_time"][p], [r.timings.participants.get(p, 0.0) for _, r in rows])
+            self._append(w["solves"][p], [r.solves.get(p, 0) for _, r in rows])
+        warned = [f"window {n.index}: {r.warning}" for n, r in rows if r.warning]
+        if warned:
+            self._append(self.f["warnings"], warned)
 
     def run_finished(self, scheme, error) -> None:
         """Close the file; a failed run first records why, under the window it stopped in."""
@@ -204,12 +231,7 @@ class History(Observer):
             return
         it = self.f["iterations"]
         n0 = it["window"].shape[0]
-        n1 = n0 + len(rows)
-
-        def put(ds, vals):
-            ds.resize((n1,))
-            ds[n0:n1] = vals
-
+        put = self._append
         put(it["window"], [n for n, _ in rows])
         put(it["iteration"], [r.k for _, r in rows])
         put(it["relaxation"], [_nan(r.relaxation) for _, r in rows])
@@ -224,19 +246,21 @@ class History(Observer):
                 ds[:] = np.nan
             put(mg[k], [r.measures.get(k, np.nan) for _, r in rows])
 
-    def warning(self, window: int, text: str, flush: bool = True) -> None:
+    def warning(self, window: int, text: str) -> None:
+        """``text`` recorded under ``window``, after every accepted window before it."""
         if self.closed:
             return
-        self._append(self.f["warnings"], f"window {window}: {text}")
-        if flush:
-            self.f.flush()
+        self.write_batch()
+        self._append(self.f["warnings"], [f"window {window}: {text}"])
+        self.f.flush()
+        self._commit()
 
     def close(self) -> None:
         if not self.closed:
-            self.closed = True
             try:
-                self._write_iterations()
+                self.write_batch()
             finally:
+                self.closed = True
                 self.f.close()
 
 

@@ -31,6 +31,7 @@ class CrashingWall(TubeWall):
 def test_history_survives_hard_crash(tmp_path):
     case = (ROOT / "cases/tube1d/case.toml").read_text()
     case = case.replace('type = "tube1d.wall"', 'type = "test_coupler_history:CrashingWall"\ncrash_at = 4')
+    case = case.replace("[run]\n", "[run]\nhistory_flush = 0          # every window on disk: a SIGKILL loses none\n")
     p = tmp_path / "case.toml"
     p.write_text(case)
     env = {"PYTHONPATH": f"{ROOT}{os.pathsep}{ROOT / 'tests'}", "PATH": "/usr/bin:/bin"}

@@ -235,7 +235,8 @@ def test_history_write_failure_names_file_and_window(tmp_path, monkeypatch, caps
 
     monkeypatch.setattr(History, "_append", staticmethod(failing))
     out = tmp_path / "run"
-    assert run_cli(tube_file(tmp_path), out) == 4
+    # history_flush = 0: every window is its own batch, so the failing one is window 5's
+    assert run_cli(tube_file(tmp_path, run_keys="history_flush = 0\n"), out) == 4
     err = capsys.readouterr().err
     assert f"{out / 'history.h5'}: window 5: cannot write: No space left on device" in err
     h = read(out / "history.h5")

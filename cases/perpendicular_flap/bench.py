@@ -1,28 +1,32 @@
-"""`make bench-flap`: the perpendicular flap, coupled, against its two light scenes, all in one
-run on this machine:
+"""`make bench-flap`: the perpendicular flap, coupled, against a tight reference and its two light
+scenes, all in one run on this machine:
 
-  coupled          case.toml (pimpleFoam + FEniCSx flap, parallel-implicit IQN-ILS, the flap
-                   as lead in each window's first iteration)
-  coupled_no_lead  the same without the lead (plain Jacobi sweeps)
-  coupled_serial   the same serial-implicit (Gauss-Seidel), IQN-ILS on the displacement
-  coupled_one_solve  serial-implicit with the flap as lead (one fluid solve per window where the
-                   flap hardly responds to its window's load; coupler/schemes/lead.py)
-  fluid_only       rigid.toml (flap rigid: no solid, no mesh motion)
-  prescribed       replay.toml (fluid alone replaying the coupled run's recorded interface
-                   displacements, one pass per window, no solid)
+  coupled           case.toml: serial-implicit with the flap as lead (one fluid solve per window
+                    where the flap allows it; coupler/schemes/lead.py), the fluid's measured
+                    solver settings (case.toml's [participants.fluid.solvers] and pimple tables)
+  coupled_parallel  the same fluid, parallel-implicit IQN-ILS with the flap as lead and both
+                    measures (the coupling before the one-solve option)
+  coupled_previous  the previous default: that coupling and the generator's fluid settings
+  tight             the reference: every fluid field to 1e-12 (the case's 4 correctors with
+                    consistent), coupling to 1e-7 (displacement) and 1e-6 (force)
+  fluid_only        rigid.toml (flap rigid: no solid, no mesh motion), case.toml's fluid settings
+  prescribed        replay.toml (the fluid alone replaying the coupled run's recorded interface
+                    displacements, one pass per window, no solid), case.toml's fluid settings
 
-Writes build/bench/flap.json (first_peak, first_peak_time, iters_mean, the two cost ratios,
-where the time goes) and build/bench/flap.csv (time, tip_dx, tip_dy), prints a table, and
+Writes build/bench/flap.json (first peak, iterations and fluid solves per window, the tip's
+largest distance from the tight run, the cost ratios, where the time goes, the wall time of
+every scene) and build/bench/flap.csv (time, tip_dx, tip_dy, tight_dx), prints a table, and
 plots build/bench/flap.png. ``--end`` shortens the runs (default 5 s, the case's end time).
 
-There is no published tip history in docs/references.md for this fluid case; the "error" column is
-the difference to the finest run of the same script (``--reference-level``) when one is given.
+There is no published tip history for this fluid case (docs/references.md section 4): the error
+is measured against the tight run of the same script.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -36,19 +40,22 @@ from .post import plot_tip
 HERE = Path(__file__).resolve().parent
 
 
-# The serial variant: Gauss-Seidel, IQN-ILS on the displacement, convergence measured on what
-# the flap does (its displacement, relative 1e-4). Measured on 1 s: 2.12 iterations per window,
-# tip history within 3e-6 of the parallel scheme with both criteria at 5e-4 (4.1 iterations).
-SERIAL_IQN = {"scheme": "serial-implicit", "lead": None,
-              "convergence": [{"type": "relative", "data": "Displacement", "limit": 1e-4}],
-              "acceleration": runner.Replace({"type": "iqn-ils", "initial_relaxation": 0.1, "reuse": 8,
-                                              "filter": "QR2", "filter_limit": 1e-2, "data": ["Displacement"]})}
-
-# One fluid solve per window: the flap solves first with the predicted load, then fluid and flap
-# (serial-implicit, the flap as lead); accepted when the flap's new displacement agrees with the
-# one the fluid used (the case file's displacement measure, relative 5e-4).
-ONE_SOLVE = {"scheme": "serial-implicit", "participants": ["fluid", "solid"], "lead": ["solid"],
-             "convergence": [{"type": "relative", "data": "Displacement", "limit": 5e-4}]}
+# The coupling before the one-solve option: parallel-implicit, the flap as lead in each
+# window's first iteration, displacement and force relative 5e-4.
+PARALLEL = {"scheme": "parallel-implicit", "lead": ["solid"],
+            "convergence": [{"type": "relative", "data": "Displacement", "limit": 5e-4},
+                            {"type": "relative", "data": "Force", "limit": 5e-4}]}
+# tight tolerances, the case's discretisation (its PIMPLE table: 4 correctors, consistent); how
+# far 4 correctors are from a converged pressure-velocity splitting (24) is the flap study's
+# reference (cases/perpendicular_flap/studies/solvers.toml)
+TIGHT_FLUID = {"solvers": runner.Replace({"p": {"tolerance": 1e-12, "rel_tol": 0.0},
+                                          "U": {"tolerance": 1e-12, "rel_tol": 0.0},
+                                          "cellDisplacement": {"tolerance": 1e-12, "rel_tol": 0.0}})}
+TIGHT_COUPLING = {**PARALLEL, "convergence": [{"type": "relative", "data": "Displacement", "limit": 1e-7},
+                                               {"type": "relative", "data": "Force", "limit": 1e-6}]}
+COUPLED = ("coupled", "coupled_parallel", "coupled_previous", "tight")
+SCENES = (("coupled", "case.toml"), ("coupled_parallel", "case.toml"), ("coupled_previous", "case.toml"),
+          ("tight", "case.toml"), ("fluid_only", "rigid.toml"), ("prescribed", "replay.toml"))
 
 
 def fluid_solves_per_window(history: Path) -> float:
@@ -56,21 +63,77 @@ def fluid_solves_per_window(history: Path) -> float:
     return float(np.mean(read_history(history)["windows"]["solves"]["fluid"]))
 
 
+def case_fluid_settings(static: bool = False) -> dict:
+    """case.toml's fluid solver and PIMPLE tables (the light scenes run the same fluid; a static
+    mesh has no cellDisplacement to solve)."""
+    fluid = tomllib.loads((HERE / "case.toml").read_text())["participants"]["fluid"]
+    solvers = {f: t for f, t in fluid.get("solvers", {}).items()
+               if not (static and f.startswith("cellDisplacement"))}
+    return {"solvers": runner.Replace(solvers), "pimple": runner.Replace(fluid.get("pimple", {}))}
+
+
 def scene_overrides(name: str, level: float) -> dict:
     """What scene ``name`` changes in its case file (beyond the run's directory and end)."""
-    o = {"participants": {"fluid": {"generator_params": {"level": level}}}}
+    fluid = {"generator_params": {"level": level}}
+    o = {"participants": {"fluid": fluid}}
+    if name in ("fluid_only", "prescribed"):
+        fluid.update(case_fluid_settings(static=(name == "fluid_only")))
     if name == "prescribed":
         o["participants"]["replay"] = {"file": "build/runs/flap_bench_coupled/data.h5"}
-    if name == "coupled_serial":
-        o["coupling"] = SERIAL_IQN
+    if name != "coupled":
         o["run"] = {"record": []}
-    if name == "coupled_no_lead":      # the case file without its lead: plain Jacobi sweeps
-        o["coupling"] = {"lead": None}
-        o["run"] = {"record": []}
-    if name == "coupled_one_solve":
-        o["coupling"] = ONE_SOLVE
-        o["run"] = {"record": []}
+    if name in ("coupled_parallel", "coupled_previous"):
+        o["coupling"] = PARALLEL
+    if name == "coupled_previous":
+        fluid.update(solvers=None, pimple=None)
+    if name == "tight":
+        o["coupling"] = TIGHT_COUPLING
+        fluid.update(TIGHT_FLUID)
     return o
+
+
+def run_scenes(end: float, level: float) -> tuple[dict, list[dict]]:
+    """Every scene of :data:`SCENES`, one after another: results and table rows."""
+    res, rows = {}, []
+    for name, file in SCENES:
+        case = bench_tools.scene(HERE / file, bench_tools.RUNS / f"flap_bench_{name}",
+                                 scene_overrides(name, level), end=end)
+        print(f"-- {name}: {case.run.windows} windows", flush=True)
+        r = runner.run(case)
+        res[name] = r
+        rows.append({"scene": name, "level": level, "dt": case.run.dt, "scheme": case.coupling.scheme,
+                     "accelerator": case.coupling.acceleration.type if case.coupling.acceleration else "-",
+                     "iters_mean": r.iters_mean, "iters_max": r.iters_max, "wall_s": r.wall_s,
+                     "loop_s": r.loop_s,
+                     "fluid_solves_per_window": fluid_solves_per_window(r.history) if r.history else None})
+    return res, rows
+
+
+def summary(res: dict, rows: list[dict], end: float, level: float) -> dict:
+    """flap.json: the coupled run against the tight one and against its light scenes."""
+    tip = tip_history("coupled")
+    peak, peak_t = first_peak(tip["time"], tip["tip_x"])
+    c = res["coupled"]
+    scenes = {name: {"iters_mean": r.iters_mean, "fluid_solves_per_window": row["fluid_solves_per_window"],
+                     "wall_s": r.wall_s, "loop_s": r.loop_s}
+              for (name, r), row in zip(res.items(), rows)}
+    for name in COUPLED:
+        scenes[name]["tip_error_vs_tight"] = tip_error(name)
+    return {
+        "first_peak": peak, "first_peak_time": peak_t,
+        "iters_mean": c.iters_mean, "iters_max": c.iters_max,
+        "fluid_solves_per_window": scenes["coupled"]["fluid_solves_per_window"],
+        # max over the run of |tip x - tight tip x| (m), and relative to the tight run's range
+        "tip_error_vs_tight": scenes["coupled"]["tip_error_vs_tight"],
+        "tip_error_vs_tight_rel_range": scenes["coupled"]["tip_error_vs_tight"] / tip_range("tight"),
+        # ratios of the time-window loops (set-up: meshing, JIT, start-up excluded; in wall_s)
+        "coupled_over_fluid_only": c.loop_s / res["fluid_only"].loop_s,
+        "coupled_over_prescribed_motion": c.loop_s / res["prescribed"].loop_s,
+        "coupled_wall_s": c.wall_s, "coupled_loop_s": c.loop_s,
+        "scenes": scenes,
+        "time_split_coupled_s": c.times,
+        "level": level, "end_time": end, "rows": rows,
+    }
 
 
 def main(argv=None) -> int:
@@ -78,73 +141,37 @@ def main(argv=None) -> int:
     ap.add_argument("--end", type=float, default=5.0)
     ap.add_argument("--level", type=float, default=1.0)
     args = ap.parse_args(argv)
-
-    res, rows = {}, []
-    for name, file, out in (("coupled", "case.toml", "flap_bench_coupled"),
-                            ("coupled_no_lead", "case.toml", "flap_bench_coupled_no_lead"),
-                            ("coupled_serial", "case.toml", "flap_bench_coupled_serial"),
-                            ("coupled_one_solve", "case.toml", "flap_bench_coupled_one_solve"),
-                            ("fluid_only", "rigid.toml", "flap_bench_rigid"),
-                            ("prescribed", "replay.toml", "flap_bench_replay")):
-        case = bench_tools.scene(HERE / file, bench_tools.RUNS / out, scene_overrides(name, args.level),
-                                 end=args.end)
-        print(f"-- {name}: {case.run.windows} windows", flush=True)
-        r = runner.run(case)
-        res[name] = r
-        rows.append({"scene": name, "level": args.level, "dt": case.run.dt, "scheme": case.coupling.scheme,
-                     "accelerator": case.coupling.acceleration.type if case.coupling.acceleration else "-",
-                     "iters_mean": r.iters_mean, "iters_max": r.iters_max, "wall_s": r.wall_s,
-                     "loop_s": r.loop_s,
-                     "fluid_solves_per_window": fluid_solves_per_window(r.history) if r.history else None})
-    tip = runner.read_csv(Path("build/runs/flap_bench_coupled/watch_tip.csv"))
-    peak, peak_t = first_peak(tip["time"], tip["tip_x"])
-    c = res["coupled"]
-    out = {
-        "first_peak": peak, "first_peak_time": peak_t,
-        "iters_mean": c.iters_mean, "iters_max": c.iters_max,
-        "fluid_solves_per_window": fluid_solves_per_window(c.history),
-        # ratios of the time-window loops (set-up: meshing, JIT, start-up excluded; in wall_s)
-        "coupled_over_fluid_only": c.loop_s / res["fluid_only"].loop_s,
-        "coupled_over_prescribed_motion": c.loop_s / res["prescribed"].loop_s,
-        # the case file without its lead (plain Jacobi sweeps: the fluid's first iterate is an
-        # extrapolated displacement), and the case serial-implicit with IQN-ILS on the
-        # displacement and convergence measured on the displacement
-        "no_lead_iters_mean": res["coupled_no_lead"].iters_mean,
-        "no_lead_over_prescribed_motion": res["coupled_no_lead"].loop_s / res["prescribed"].loop_s,
-        "no_lead_vs_lead_tip_max_rel_diff": tip_diff("flap_bench_coupled_no_lead"),
-        "serial_implicit_iters_mean": res["coupled_serial"].iters_mean,
-        "serial_implicit_over_prescribed_motion": res["coupled_serial"].loop_s / res["prescribed"].loop_s,
-        "serial_vs_parallel_tip_max_rel_diff": tip_diff("flap_bench_coupled_serial"),
-        "one_solve_fluid_solves_per_window": fluid_solves_per_window(res["coupled_one_solve"].history),
-        "one_solve_over_prescribed_motion": res["coupled_one_solve"].loop_s / res["prescribed"].loop_s,
-        "one_solve_vs_parallel_tip_max_rel_diff": tip_diff("flap_bench_coupled_one_solve"),
-        "wall_s": {k: v.wall_s for k, v in res.items()},
-        "loop_s": {k: v.loop_s for k, v in res.items()},
-        "time_split_coupled_s": c.times,
-        "level": args.level, "end_time": args.end, "rows": rows,
-    }
+    res, rows = run_scenes(args.end, args.level)
+    out = summary(res, rows, args.end, args.level)
     runner.print_table(rows, ["scene", "level", "dt", "scheme", "accelerator", "iters_mean", "iters_max",
                               "fluid_solves_per_window", "wall_s", "loop_s"])
-    print(f"first peak of tip_dx: {peak:.5f} m at t = {peak_t:.3f} s")
-    print(f"coupled / fluid only = {out['coupled_over_fluid_only']:.2f}, "
-          f"coupled / prescribed motion = {out['coupled_over_prescribed_motion']:.2f} (goal < 3); "
-          f"without the lead: {out['no_lead_over_prescribed_motion']:.2f}; "
-          f"serial-implicit: {out['serial_implicit_over_prescribed_motion']:.2f} "
-          f"(tip histories differ by {out['serial_vs_parallel_tip_max_rel_diff']:.1e} of the maximum)")
-    print("coupled run, where the time goes: " + ", ".join(f"{k} {v:.1f} s" for k, v in c.times.items()))
-    runner.write_csv("flap", {"time": tip["time"], "tip_dx": tip["tip_x"], "tip_dy": tip["tip_y"]})
+    print(f"first peak of tip_dx: {out['first_peak']:.5f} m at t = {out['first_peak_time']:.3f} s")
+    print(f"fluid solves per window {out['fluid_solves_per_window']:.2f}; tip within "
+          f"{out['tip_error_vs_tight']:.2e} m of the tight run ({out['tip_error_vs_tight_rel_range']:.1e} of its range); "
+          f"coupled / prescribed motion = {out['coupled_over_prescribed_motion']:.2f}, "
+          f"coupled / fluid only = {out['coupled_over_fluid_only']:.2f}; the coupled loop {out['coupled_loop_s']:.1f} s")
+    print("coupled run, where the time goes: " + ", ".join(f"{k} {v:.1f} s" for k, v in res["coupled"].times.items()))
+    tip, tight = tip_history("coupled"), tip_history("tight")
+    runner.write_csv("flap", {"time": tip["time"], "tip_dx": tip["tip_x"], "tip_dy": tip["tip_y"],
+                              "tight_dx": tight["tip_x"]})
     p = runner.write_json("flap", out)
     plot_tip(tip, bench_tools.BENCH / "flap.png")
     print(f"wrote {p}, {bench_tools.BENCH / 'flap.csv'}, {bench_tools.BENCH / 'flap.png'}")
     return 0
 
 
-def tip_diff(other: str) -> float:
-    """Largest difference of the tip x-history of run ``other`` from the coupled run's, relative
-    to the coupled run's largest |tip_dx|."""
-    a = runner.read_csv(Path("build/runs/flap_bench_coupled/watch_tip.csv"))["tip_x"]
-    b = runner.read_csv(Path(f"build/runs/{other}/watch_tip.csv"))["tip_x"]
-    return float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+def tip_history(name: str) -> dict:
+    return runner.read_csv(bench_tools.RUNS / f"flap_bench_{name}" / "watch_tip.csv")
+
+
+def tip_range(name: str) -> float:
+    x = tip_history(name)["tip_x"]
+    return float(x.max() - x.min())
+
+
+def tip_error(name: str) -> float:
+    """Largest distance over the run of scene ``name``'s tip x from the tight run's (m)."""
+    return float(np.max(np.abs(tip_history(name)["tip_x"] - tip_history("tight")["tip_x"])))
 
 
 if __name__ == "__main__":

@@ -1,8 +1,10 @@
 """`make stress-flap`: numerical stability of the coupling on the flap, the solid density
 lowered from 3000 (the case) to 42 and 1 (ever stronger added mass), for serial-explicit
-(seed 001's loose coupling), Aitken (serial-implicit), IQN-ILS (parallel-implicit) and the
-one-solve option (serial-implicit IQN-ILS with the flap as lead: one fluid solve per window where
-the flap allows it, ordinary iterations where it does not).
+(the arch paper's loose coupling), Aitken (serial-implicit), IQN-ILS (parallel-implicit, the
+flap as lead in the first iteration, displacement and force measured) and the case file's
+one-solve coupling (serial-implicit IQN-ILS with the flap as lead: one fluid solve per window
+where the flap allows it, ordinary iterations where it does not). Where both converge, the
+one-solve tip history is compared with the IQN-ILS one (``one_solve_vs_iqn_ils_tip_max``, m).
 
 A run that diverges (non-finite data, a solver crash, an inverted or unacceptable cell caught
 by the fsiMeshQuality guard before the flow solve, or max iterations) stops with the reason;
@@ -21,15 +23,15 @@ import numpy as np
 from cases import bench_tools, runner
 from coupler.schemes.base import CouplingError
 
-from .bench import ONE_SOLVE, fluid_solves_per_window
+from .bench import PARALLEL, fluid_solves_per_window
 
 HERE = Path(__file__).resolve().parent
 SCHEMES = {
     "serial-explicit": {"scheme": "serial-explicit", "acceleration": None, "lead": None},
     "aitken": {"scheme": "serial-implicit", "lead": None,
                "acceleration": runner.Replace({"type": "aitken", "initial_relaxation": 0.1})},
-    "iqn-ils": {"scheme": "parallel-implicit"},          # the case file's: IQN-ILS, flap as lead
-    "one-solve": ONE_SOLVE,
+    "iqn-ils": PARALLEL,
+    "one-solve": {},                                      # the case file's coupling
 }
 QUALITY = {"min_volume_ratio": 0.05, "max_non_orthogonality": 85.0}
 
@@ -62,6 +64,17 @@ def run_one(rho: float, name: str, end: float) -> dict:
     return row
 
 
+def one_solve_vs_iqn_ils(rows: list[dict], rho: float) -> float | None:
+    """Largest |tip x| difference (m) of the one-solve run from the IQN-ILS run at ``rho``, when
+    both converged."""
+    ok = {r["coupling"] for r in rows if r["rho_s"] == rho and r.get("status") == "converged"}
+    if not {"one-solve", "iqn-ils"} <= ok:
+        return None
+    tips = [runner.read_csv(bench_tools.RUNS / f"stress_flap_rho{rho:g}_{n}" / "watch_tip.csv")["tip_x"]
+            for n in ("one-solve", "iqn-ils")]
+    return float(np.max(np.abs(tips[0] - tips[1])))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--end", type=float, default=1.0)
@@ -76,7 +89,12 @@ def main(argv=None) -> int:
             print("   ", rows[-1].get("status"), rows[-1].get("reason", ""), flush=True)
     runner.print_table(rows, ["rho_s", "coupling", "status", "windows", "windows_done", "iters_mean",
                               "iters_max", "fluid_solves_per_window", "final_tip_dx", "last_fluid_time_on_disk"])
-    p = runner.write_json("stress_flap", {"end_time": args.end, "quality_thresholds": QUALITY, "rows": rows})
+    diffs = {f"{rho:g}": one_solve_vs_iqn_ils(rows, rho) for rho in args.rho}
+    for rho, d in diffs.items():
+        print(f"rho_s {rho}: one-solve tip history within {d:.2e} m of IQN-ILS" if d is not None
+              else f"rho_s {rho}: not compared (a run did not converge or did not run)")
+    p = runner.write_json("stress_flap", {"end_time": args.end, "quality_thresholds": QUALITY, "rows": rows,
+                                          "one_solve_vs_iqn_ils_tip_max": diffs})
     print(f"wrote {p}")
     return 0
 

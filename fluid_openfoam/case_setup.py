@@ -279,9 +279,45 @@ def write_case(case: FluidCase, d: Path, mesh_writer, address: str, adapter_lib:
     return d
 
 
-def set_address(d: Path, address: str) -> None:
-    """Point an existing case at a new coupler address (the socket is new for every run)."""
+def coupler_block(lines: list[str]) -> tuple[int, int]:
+    """Line indices of the opening and closing brace of the fsiSocketCoupler dictionary."""
+    at = next((i for i, ln in enumerate(lines) if ln.split()[:2] == ["type", "fsiSocketCoupler;"]), None)
+    if at is None:
+        raise ValueError("the controlDict has no fsiSocketCoupler function object")
+    start = max(i for i in range(at) if lines[i].strip() == "{")
+    depth, end = 0, start
+    for end in range(start, len(lines)):
+        depth += lines[end].count("{") - lines[end].count("}")
+        if depth == 0:
+            break
+    return start, end
+
+
+def set_link(d: Path, **entries: str) -> None:
+    """Set entries of the case's fsiSocketCoupler dictionary (values as OpenFOAM text, e.g.
+    ``address='"unix:/x"'``), replacing or adding them: the participant writes the run's
+    address, token and connect timeout into the case before every start."""
     cd = Path(d) / "system" / "controlDict"
     lines = cd.read_text().splitlines()
-    out = [f'    address         "{address}";' if ln.strip().startswith("address ") else ln for ln in lines]
-    cd.write_text("\n".join(out) + "\n")
+    start, end = coupler_block(lines)
+    for key, value in entries.items():
+        line = f"        {key:<15s} {value};"
+        hit = [i for i in range(start + 1, end) if lines[i].split()[:1] == [key]]
+        if hit:
+            lines[hit[0]] = line
+        else:
+            lines.insert(end, line)
+            end += 1
+    cd.write_text("\n".join(lines) + "\n")
+
+
+def set_start_time(d: Path, name: str) -> None:
+    """controlDict: start from the time folder ``name`` (startFrom startTime)."""
+    cd = Path(d) / "system" / "controlDict"
+    keys = {"startFrom": "startTime", "startTime": name}
+    lines = cd.read_text().splitlines()
+    for i, ln in enumerate(lines):
+        word = ln.split()[:1]
+        if word and word[0] in keys and not ln[0].isspace():    # top level, not in a dictionary
+            lines[i] = f"{word[0]:<16s}{keys[word[0]]};"
+    cd.write_text("\n".join(lines) + "\n")

@@ -14,12 +14,14 @@ OpenFOAMParticipant` is one command, and the adapter answers it at once:
                                             write it, end the run                -> BYE
 
 Two more are for checks and benchmarks: POSITIONS (reply: the patch points) and EXCHANGE +
-displacements (reply: forces, the displacements not applied; times the link alone). Before
-the first command the adapter sends HELLO and one PATCH per coupled patch; a message that
-starts with ERROR ends the run on both sides.
+displacements (reply: forces, the displacements not applied; times the link alone). The
+adapter's first frame on a new connection is CONNECT version=.. token=.. (the run's token from
+the controlDict: the coupler admits no other connection); before the first command it then
+sends HELLO and one PATCH per coupled patch; a message that starts with ERROR ends the run on
+both sides.
 """
 
-PROTOCOL_VERSION = 2   # HELLO version=...: a stale adapter library is named, not misread
+PROTOCOL_VERSION = 3   # CONNECT version=...: a stale adapter library is named, not misread
 
 # coupler -> adapter
 SAVE = "SAVE"
@@ -32,6 +34,7 @@ POSITIONS = "POSITIONS"
 EXCHANGE = "EXCHANGE"
 
 # adapter -> coupler
+CONNECT = "CONNECT"
 HELLO = "HELLO"
 PATCH = "PATCH"
 FORCES = "FORCES"

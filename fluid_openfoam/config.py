@@ -6,6 +6,11 @@ The window size is the run's (``[run] dt``): the generator writes the case with 
 and the participant takes one pimpleFoam step per window (checked against the case's deltaT
 at the first window). The mesh motion is the participant's own ``mesh_motion`` table
 (mesh_motion/settings.py), handed to the generator as its ``motion`` argument.
+
+Checked here, before anything is generated or deleted (fluid_openfoam/case_checks.py): the
+generator's parameters against its signature, the link's address (socket path length; TCP only
+on a named interface, loopback unless ``allow_remote``), that work_dir can be written, and for
+a case without a generator the coupled and monitor patches against its mesh.
 """
 
 from __future__ import annotations
@@ -16,17 +21,35 @@ import inspect
 from coupler.schema import ConfigError, Key, Table, Where
 from mesh_motion import settings as motion
 
+from . import case_checks
 from . import solver_settings as solvers
 
-__all__ = ["ConfigError", "SCHEMA", "validate"]
+__all__ = ["ConfigError", "SCHEMA", "validate", "generator_function", "generator_arguments"]
+
+
+def generator_function(target: str):
+    """The function named by 'package.module:function'."""
+    mod, _, func = target.partition(":")
+    return getattr(importlib.import_module(mod), func)
 
 
 def _generator_function(target: str, where: Where):
-    mod, _, func = target.partition(":")
     try:
-        return getattr(importlib.import_module(mod), func)
+        return generator_function(target)
     except (ImportError, AttributeError, ValueError) as exc:
         raise where.err(f"generator {target!r} not found ({exc}); give 'package.module:function'") from None
+
+
+def generator_arguments(p: dict) -> dict:
+    """The generator's keyword arguments from the checked table: its generator_params, the
+    run's dt, n_procs, moving, and the mesh-motion, solver and PIMPLE tables when given."""
+    args = dict(p["generator_params"], dt=p["dt"], n_procs=p["n_procs"], moving=p["moving"])
+    if p.get("mesh_motion") is not None:
+        args["motion"] = p["mesh_motion"]
+    if p["solvers"]:
+        args["solvers"] = p["solvers"]
+    args.update(solvers.pimple_arguments(p["pimple"]))
+    return args
 
 
 def _generator(values: dict, where: Where) -> None:
@@ -45,6 +68,8 @@ def _generator(values: dict, where: Where) -> None:
             not any(q.kind is inspect.Parameter.VAR_KEYWORD for q in params.values()):
         raise where.at(given[-1]).err(f"generator {values['generator']!r} does not pass settings on to "
                                       "FluidCase (it takes no **kw)")
+    case_checks.generator_params(values["generator"], params, values["generator_params"],
+                                 where.at("generator_params"))
 
 
 def _static_mesh(values: dict, where: Where) -> None:
@@ -77,8 +102,10 @@ SCHEMA = Table({
     "n_procs": Key(1, low=1),
     "two_d": Key(False, doc="one cell thick: forces per unit depth, no z displacement"),
     "moving": Key(True, doc="False: a static mesh (no dynamicMeshDict, nothing read)"),
-    "address": Key("", doc="unix:/path or tcp:host:port (default: a socket in the case)"),
-}, title="participant type 'openfoam'", rules=(_generator, _static_mesh))
+    "address": Key("", doc="unix:/path or tcp:host:port (default: a socket in a private directory of the run)"),
+    "allow_remote": Key(False, doc="a TCP address other than loopback (0.0.0.0, an external interface) is meant"),
+}, title="participant type 'openfoam'",
+   rules=(_generator, _static_mesh, case_checks.address, case_checks.work_dir, case_checks.mesh_patches))
 
 
 def validate(table: dict, source: str = "<case>", key: str = "") -> dict:

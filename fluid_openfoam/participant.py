@@ -16,17 +16,22 @@ A 2-D case (``two_d=True``) is one cell thick: forces are divided by the mesh de
 displacement's z component is zeroed (front and back points then move alike, as the coupler's
 2-D mapping gives both the same x-y value).
 
-Failures become :class:`ParticipantError` naming the cause with the tail of the solver log:
-a solver crash (noticed within the link's poll interval, 50 ms), a library that failed to
-load (OpenFOAM only prints "Could not load" and carries on: caught here), a misspelt patch (the
-adapter sends the message before any time step).
+Failures become :class:`ParticipantError` naming the participant, the cause, how the process
+ended (exit code or signal), OpenFOAM's FOAM FATAL line and the tail of the solver log: a solver
+crash (noticed within the link's poll interval, 50 ms, whatever the socket error), a solver
+that sends nothing for ``solve_timeout`` s (hung or stopped: killed), one that does not connect
+within ``connect_timeout`` s, a library that failed to load (OpenFOAM only prints "Could not
+load" and carries on: caught here), a misspelt patch (the adapter sends the message before any
+time step). The solver cannot outlive the coupler (fluid_openfoam/launch.py), and ``start()``
+kills it when it is interrupted.
+
+Resume (``resume_at(t, index)`` before ``start()``): no case is generated; pimpleFoam starts
+from the complete time folder of ``t`` (fluid_openfoam/restart.py).
 """
 
 from __future__ import annotations
 
-import os
 import shutil
-import signal
 import subprocess
 import time
 from pathlib import Path
@@ -37,8 +42,9 @@ from coupler.participant import InterfaceMesh, Needs, Participant, ParticipantEr
 
 from . import commands as cmd
 from . import config as fluid_config
-from .case_setup import foam_env, set_address
-from .protocol import Link, LinkClosed
+from . import launch, restart
+from .case_setup import foam_env, set_link
+from .protocol import Link, LinkClosed, LinkTimeout
 
 ROOT = Path(__file__).resolve().parent.parent
 ADAPTER_LIB = ROOT / "build" / "lib" / "libfsiSocketCoupler.so"
@@ -82,20 +88,15 @@ class OpenFOAMParticipant(Participant):
         the generator writes the case for that deltaT, with the table's mesh motion."""
         p = fluid_config.validate(params, str(case_dir or "<case>"), f"participants.{name}")
         obj = cls(p["work_dir"], name=name, n_procs=p["n_procs"], two_d=p["two_d"], moving=p["moving"],
-                  address=p["address"] or None)
+                  address=p["address"] or None, allow_remote=p["allow_remote"])
         if p["generator"]:
-            args = dict(p["generator_params"], dt=p["dt"], n_procs=p["n_procs"], moving=p["moving"])
-            if p.get("mesh_motion") is not None:
-                args["motion"] = p["mesh_motion"]
-            if p["solvers"]:
-                args["solvers"] = p["solvers"]
-            args.update(fluid_config.solvers.pimple_arguments(p["pimple"]))
-            obj.generator = (p["generator"], args)
+            obj.generator = (p["generator"], fluid_config.generator_arguments(p))
         return obj
 
     def __init__(self, case_dir: Path, name: str = "fluid", n_procs: int = 1, two_d: bool = False,
                  moving: bool = True, address: str | None = None, solver: str = "pimpleFoam",
-                 connect_timeout: float = 120.0):
+                 connect_timeout: float = 120.0, solve_timeout: float | None = None,
+                 allow_remote: bool = False):
         super().__init__()
         self.generator: tuple[str, dict] | None = None
         self.case_dir = Path(case_dir).resolve()
@@ -103,8 +104,11 @@ class OpenFOAMParticipant(Participant):
         self.n_procs = n_procs
         self.two_d = two_d
         self.solver = solver
-        self.connect_timeout = connect_timeout
-        self.address = address or f"unix:{self.case_dir / '.fsi.sock'}"
+        self.connect_timeout = connect_timeout   # s for pimpleFoam to connect and send its HELLO
+        self._solve_timeout = solve_timeout
+        self.address = address                   # None: a Unix socket in a private directory
+        self.allow_remote = allow_remote
+        self.resume: tuple[float, int] | None = None   # set by resume_at
         self.reads = {"Displacement": f"{name}-points"} if moving else {}
         self.writes = {"Force": f"{name}-faces", "PressureForce": f"{name}-faces",
                        "ViscousForce": f"{name}-faces", "Traction": f"{name}-faces"}
@@ -116,6 +120,7 @@ class OpenFOAMParticipant(Participant):
         self.hello: dict[str, str] = {}
         self.depth = 1.0
         self._in_solve = False                 # SOLVE sent, FORCES not yet received
+        self._time_checked = False             # the first window's start against the fluid's time
         self.last_written: str | None = None   # time of the state an abort left on disk
 
     # -- process -----------------------------------------------------------------------------
@@ -123,20 +128,40 @@ class OpenFOAMParticipant(Participant):
         return self.proc is not None and self.proc.poll() is None
 
     def _fail(self, cause: str) -> ParticipantError:
-        self._kill()
+        """The error for a failed solver, which is killed: its name, case, the cause, how the
+        process ended, OpenFOAM's FOAM FATAL line and the log tail."""
+        status = launch.describe_exit(self.exit_status()) if self.proc is not None else "not started"
+        if status == "still running":
+            status = "killed by the coupler"
+        self.kill()
         fatal = fatal_message(self.log_path)
-        if fatal:
-            cause = f"{cause}: {fatal}"
+        cause = f"{cause} [{status}]" + (f": {fatal}" if fatal else "")
         return ParticipantError(f"{self.name} ({self.solver} in {self.case_dir}): {cause}\n"
                                 f"--- tail of {self.log_path} ---\n{log_tail(self.log_path)}")
 
-    def _kill(self) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            try:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            self.proc.wait(timeout=10)
+    def exit_status(self, grace_s: float = 0.5) -> int | None:
+        """The solver's return code; a solver whose link just broke is given ``grace_s`` to
+        finish dying (its socket closes before its exit status exists). None: still running."""
+        try:
+            return self.proc.wait(timeout=grace_s)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def _broken(self, exc: LinkClosed) -> ParticipantError:
+        """The error for a link that failed while waiting on the solver."""
+        if isinstance(exc, LinkTimeout):
+            return self._fail(f"no reply within {self.link.timeout:g} s (solve_timeout): the solver "
+                              "hangs (stopped, deadlocked, or far slower than that)")
+        return self._fail(str(exc))
+
+    def kill(self) -> None:
+        """Contract hook: end the solver now (SIGKILL to its process group, reaped within 1 s)
+        and close the link (its socket and private directory removed). Safe to call any time,
+        from a signal handler too; never raises."""
+        try:
+            launch.kill(self.proc)
+        except Exception:
+            pass
         if self.link is not None:
             self.link.close()
 
@@ -147,39 +172,82 @@ class OpenFOAMParticipant(Participant):
                              "(run `make setup`)")
 
     def _generate(self) -> None:
-        import importlib
+        """Write the case with the generator (its parameters were checked at validation)."""
         target, params = self.generator
-        mod, _, func = target.partition(":")
         try:
-            fn = getattr(importlib.import_module(mod), func)
-        except (ImportError, AttributeError) as exc:
-            raise ParticipantError(f"{self.name}: generator {target!r} not found ({exc})") from None
-        fn(self.case_dir, **params)
+            fn = fluid_config.generator_function(target)
+            fn(self.case_dir, **params)
+        except (ImportError, AttributeError, TypeError, ValueError, RuntimeError, OSError) as exc:
+            raise ParticipantError(f"{self.name}: the generator {target!r} failed: {exc}") from None
 
-    def start(self) -> dict[str, InterfaceMesh]:
-        if self.generator is not None:
+    def resume_at(self, t: float, index: int) -> None:
+        """Contract hook, before :meth:`start`: continue from the complete time folder of time
+        ``t`` (the end of window ``index``) instead of writing a fresh case
+        (fluid_openfoam/restart.py)."""
+        self.resume = (float(t), int(index))
+
+    def _prepare_case(self) -> None:
+        """The case on disk as this start needs it: generated (or resumed), its initial folder
+        marked complete, pointed at this run's link."""
+        if self.generator is not None and self.resume is None:
             self._generate()
         if not ADAPTER_LIB.exists():
             raise ParticipantError(f"{self.name}: adapter library {ADAPTER_LIB} missing: run `make setup`")
         if not (self.case_dir / "system" / "controlDict").exists():
             raise ParticipantError(f"{self.name}: no OpenFOAM case in {self.case_dir} (system/controlDict missing)")
-        for stale in self.case_dir.glob("processor*/[0-9]*"):
-            if stale.name != "0":
-                shutil.rmtree(stale)
-        self.link = Link(self.address, alive=self._alive)
-        self.address = self.link.address
-        set_address(self.case_dir, self.address)
-        if self.n_procs > 1:
-            cmd = [MPIRUN, "--allow-run-as-root", "-np", str(self.n_procs), "--bind-to", "none",
-                   self.solver, "-parallel", "-case", str(self.case_dir)]
+        if self.resume is not None:
+            try:
+                restart.prepare_resume(self.case_dir, self.n_procs, *self.resume)
+            except ValueError as exc:
+                raise ParticipantError(f"{self.name}: cannot resume the fluid in {self.case_dir}: {exc}") from None
         else:
-            cmd = [self.solver, "-case", str(self.case_dir)]
-        logf = open(self.log_path, "w")
-        env = foam_env()
-        env["PWD"] = str(self.case_dir)
-        self.proc = subprocess.Popen(cmd, stdout=logf, stderr=subprocess.STDOUT, env=env,
-                                     start_new_session=True, cwd=self.case_dir)
-        logf.close()
+            for stale in self.case_dir.glob("processor*/[0-9]*"):
+                if stale.name != "0":
+                    shutil.rmtree(stale)
+            restart.mark_start(self.case_dir, self.n_procs)
+        self.link = Link(self.address, alive=self._alive, allow_remote=self.allow_remote,
+                         timeout=self.connect_timeout)
+        set_link(self.case_dir, address=f'"{self.link.address}"', token=f'"{self.link.token}"',
+                 connectTimeout=f"{self.connect_timeout:g}")
+
+    def _command(self) -> list[str]:
+        if self.n_procs > 1:
+            return [MPIRUN, "--allow-run-as-root", "-np", str(self.n_procs), "--bind-to", "none",
+                    self.solver, "-parallel", "-case", str(self.case_dir)]
+        return [self.solver, "-case", str(self.case_dir)]
+
+    def start(self) -> dict[str, InterfaceMesh]:
+        """Prepare the case, launch the solver (launch.py: it cannot outlive the coupler), wait
+        for its connection and read its interface. Any failure or interrupt kills it first."""
+        try:
+            self._prepare_case()
+            env = foam_env()
+            env["PWD"] = str(self.case_dir)
+            self.proc = launch.spawn(self._command(), self.log_path, self.case_dir, env)
+            self._connect()
+            meshes = self._read_hello()
+        except LinkClosed as exc:
+            raise self._broken(exc) from None
+        except BaseException:
+            self.kill()
+            raise
+        self.link.timeout = self._solve_timeout
+        return meshes
+
+    @property
+    def solve_timeout(self) -> float | None:
+        """s the coupler waits for any reply of the solver (a step, a write); None: no limit.
+        May be set at any time (a limit derived from the first windows)."""
+        return self._solve_timeout
+
+    @solve_timeout.setter
+    def solve_timeout(self, seconds: float | None) -> None:
+        self._solve_timeout = seconds
+        if self.link is not None and self.hello:
+            self.link.timeout = seconds
+
+    def _connect(self) -> None:
+        """Wait for the adapter's connection (within connect_timeout), the version it speaks."""
         t0 = time.monotonic()
         while True:
             try:
@@ -187,21 +255,19 @@ class OpenFOAMParticipant(Participant):
                 break
             except LinkClosed as exc:
                 self._check_log_for_load_failure()
+                notes = "".join(f"; {n}" for n in self.link.dropped)
                 if not self._alive():
-                    raise self._fail(f"the solver exited before connecting ({exc})") from None
+                    raise self._fail(f"the solver exited before connecting ({exc}){notes}") from None
                 if time.monotonic() - t0 > self.connect_timeout:
-                    raise self._fail(f"the solver did not connect within {self.connect_timeout:.0f} s") from None
-        try:
-            return self._read_hello()
-        except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
-
-    def _read_hello(self) -> dict[str, InterfaceMesh]:
-        _, self.hello = self.link.recv_text(cmd.HELLO)
-        version = int(self.hello.get("version", 0))
+                    raise self._fail(f"the solver did not connect within connect_timeout = "
+                                     f"{self.connect_timeout:g} s{notes}") from None
+        version = int(self.link.peer.get("version", 0))
         if version != cmd.PROTOCOL_VERSION:
             raise self._fail(f"the adapter library {ADAPTER_LIB} speaks protocol version {version}, "
                              f"this coupler {cmd.PROTOCOL_VERSION} (run `make setup`)")
+
+    def _read_hello(self) -> dict[str, InterfaceMesh]:
+        _, self.hello = self.link.recv_text(cmd.HELLO)
         centres, areas, points = [], [], []
         for _ in range(int(self.hello["patches"])):
             _, kv = self.link.recv_text(cmd.PATCH)
@@ -235,7 +301,7 @@ class OpenFOAMParticipant(Participant):
             self.link.send_text(command)
             self.link.recv_text(cmd.OK)
         except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
+            raise self._broken(exc) from None
 
     def save_state(self) -> None:
         """SAVE: the adapter checkpoints the fields, mesh and time now (a window start)."""
@@ -274,13 +340,24 @@ class OpenFOAMParticipant(Participant):
         if abs(window.dt - self.dt) > 1e-12 * self.dt:
             raise self._fail(f"the coupling window is {window.dt} s but the OpenFOAM case has "
                              f"deltaT {self.dt} s (system/controlDict): one fluid step per window")
+        if not self._time_checked:
+            self._check_start_time(window)
         disp = self._displacement_input(inputs)
         try:
             self.link.send_text(cmd.SOLVE)
             self._send_displacements(disp)
         except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
+            raise self._broken(exc) from None
         self._in_solve = True
+
+    def _check_start_time(self, window: Window) -> None:
+        """The first window starts where the fluid is (its start time, or the resumed one)."""
+        t = float(self.hello["time"])
+        if abs(window.t_start - t) > 1e-6 * self.dt:
+            raise self._fail(f"the first window starts at t = {window.t_start:.12g} s but the fluid "
+                             f"case is at t = {t:.12g} s (its startTime; a resumed fluid continues "
+                             "from its time folder)")
+        self._time_checked = True
 
     def recv_forces(self) -> tuple[np.ndarray, np.ndarray]:
         """The force frames of one step: pressure and viscous parts per face (N, per unit
@@ -301,7 +378,7 @@ class OpenFOAMParticipant(Participant):
             self._in_solve = False
             fp, fv = self.recv_forces()
         except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
+            raise self._broken(exc) from None
         f = fp + fv
         return {"Force": f, "PressureForce": fp, "ViscousForce": fv, "Traction": f / self.face_areas[:, None]}
 
@@ -316,7 +393,7 @@ class OpenFOAMParticipant(Participant):
             self.link.send_text(cmd.POSITIONS)
             return np.vstack([self.link.recv_array() for _ in self.patches])
         except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
+            raise self._broken(exc) from None
 
     def exchange(self, disp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """EXCHANGE: the link alone, for benchmarks: displacements in (not applied), the
@@ -326,7 +403,7 @@ class OpenFOAMParticipant(Participant):
             self._send_displacements(disp)
             return self.recv_forces()
         except LinkClosed as exc:
-            raise self._fail(str(exc)) from None
+            raise self._broken(exc) from None
 
     def finish(self) -> None:
         """FINISH: end the run (the last window's accept wrote it)."""
@@ -339,28 +416,32 @@ class OpenFOAMParticipant(Participant):
                 self.proc.wait(timeout=60)
         except (LinkClosed, subprocess.TimeoutExpired) as exc:
             raise self._fail(f"did not finish cleanly ({exc})") from None
-        finally:
-            if self.link is not None:
-                self.link.close()
         if self.proc.returncode != 0:
-            raise self._fail(f"the solver exited with code {self.proc.returncode}")
+            raise self._fail("the solver did not end cleanly after FINISH")
+        self.kill()
         self.proc = None
 
     def abort(self, reason: str) -> None:
         """ABORT: stop after an error elsewhere. If the solver still listens it goes back to
         the last accepted window (rolling back to the SAVE of the window it was in) and writes
         it (:attr:`last_written`: its time; None when an unaccepted step had no checkpoint and
-        nothing was written); otherwise it is killed."""
-        if self._alive() and self.link is not None and self.link.conn is not None:
-            try:
-                if self._in_solve:   # the solver is still on its step: let it finish
-                    self.link.recv_text(cmd.FORCES)
-                    self.recv_forces()
-                self.link.send_text(cmd.ABORT)
-                _, kv = self.link.recv_text(cmd.BYE)
-                self.proc.wait(timeout=30)
-                self.last_written = kv.get("time")
-            except (LinkClosed, subprocess.TimeoutExpired, OSError):
-                pass
-        self._kill()
-        self.proc = None
+        nothing was written); then, or otherwise, or when interrupted, it is killed."""
+        try:
+            if self._alive() and self.link is not None and self.link.conn is not None:
+                self._abort_run()
+        finally:
+            self.kill()
+            self.proc = None
+
+    def _abort_run(self) -> None:
+        """ABORT on a live link (waits at most solve_timeout per reply)."""
+        try:
+            if self._in_solve:   # the solver is still on its step: let it finish
+                self.link.recv_text(cmd.FORCES)
+                self.recv_forces()
+            self.link.send_text(cmd.ABORT)
+            _, kv = self.link.recv_text(cmd.BYE)
+            self.proc.wait(timeout=30)
+            self.last_written = kv.get("time")
+        except (LinkClosed, subprocess.TimeoutExpired, OSError):
+            pass

@@ -8,6 +8,7 @@ the last accepted window on disk; calls out of order are refused by name)."""
 from __future__ import annotations
 
 import socket
+import struct
 import threading
 
 import numpy as np
@@ -17,6 +18,7 @@ from cases.checks import fluid as chk
 from cases.perpendicular_flap.fluid_case import flap_fluid_case, motion_settings, write_flap_fluid
 from fluid_openfoam.participant import ADAPTER_LIB, OpenFOAMParticipant
 from coupler.participant import ParticipantError, Window
+from fluid_openfoam.commands import PROTOCOL_VERSION
 from fluid_openfoam.protocol import Link
 
 pytestmark = pytest.mark.skipif(not ADAPTER_LIB.exists(), reason="adapter not built: run make setup")
@@ -65,13 +67,15 @@ def test_misspelt_patch_is_named_before_any_step():
     assert "unknown patch 'flapp'" in msg and "flap" in msg
 
 
-def test_frames_round_trip(tmp_path):
-    link = Link(f"unix:{tmp_path / 's.sock'}")
+def test_frames_round_trip():
+    link = Link()                      # a Unix socket in a private directory
     arr = np.arange(12.0).reshape(4, 3)
+    hello = f"CONNECT version={PROTOCOL_VERSION} token={link.token}".encode()
 
     def peer():
         c = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        c.connect(str(tmp_path / "s.sock"))
+        c.connect(link.address[5:])
+        c.sendall(struct.pack("<IIQ", 3, 1, len(hello)) + hello)   # admitted by its token
         data = b""
         while len(data) < 16 + 96 + 16 + 9:
             data += c.recv(4096)
@@ -80,7 +84,7 @@ def test_frames_round_trip(tmp_path):
 
     t = threading.Thread(target=peer)
     t.start()
-    link.accept(timeout=5)
+    assert link.accept(timeout=5)["version"] == str(PROTOCOL_VERSION)
     link.send_array(arr)
     link.send_text("HELLO a=1")
     back = link.recv_array()

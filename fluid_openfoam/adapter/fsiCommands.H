@@ -13,8 +13,8 @@ namespace Foam
 namespace fsi
 {
 
-//- Sent in HELLO: the coupler refuses a library that speaks another version
-constexpr int protocolVersion = 2;
+//- Sent in CONNECT: the coupler refuses a library that speaks another version
+constexpr int protocolVersion = 3;
 
 namespace command
 {
@@ -29,6 +29,7 @@ namespace command
     constexpr const char* EXCHANGE = "EXCHANGE";
 
     // adapter -> coupler
+    constexpr const char* CONNECT = "CONNECT";  // first frame: version, the run's token
     constexpr const char* HELLO = "HELLO";
     constexpr const char* PATCH = "PATCH";
     constexpr const char* FORCES = "FORCES";

@@ -2,6 +2,7 @@
 #include "fsiCommands.H"
 #include "Time.H"
 #include "Pstream.H"
+#include "OFstream.H"
 #include <sstream>
 
 namespace Foam
@@ -76,12 +77,21 @@ void couplerSession::fail(const std::string& msg)
 
 void couplerSession::start(const dictionary& dict)
 {
+    // The function-object list turns a FatalError in a constructor into a
+    // warning and runs on without the object: an uncoupled pimpleFoam. Here
+    // every failure of the start (no coupler, a bad patch) ends the solver.
+    FatalError.dontThrowExceptions();
+    FatalIOError.dontThrowExceptions();
     const std::string address = dict.get<string>("address");
     const scalar timeout = dict.lookupOrDefault<scalar>("timeout", 3600);
     const scalar connectTimeout = dict.lookupOrDefault<scalar>("connectTimeout", 60);
     if (Pstream::master())
     {
         link_.connect(address, connectTimeout, timeout);
+        std::ostringstream os;
+        os << command::CONNECT << " version=" << protocolVersion
+           << " token=" << dict.lookupOrDefault<string>("token", "").c_str();
+        link_.sendText(os.str());
     }
 
     const wordList patches(dict.get<wordList>("patches"));
@@ -117,7 +127,7 @@ void couplerSession::sendHello(const dictionary& dict)
     const wordList& monitors = interface_->monitorNames();
     std::ostringstream os;
     os.precision(17);
-    os << command::HELLO << " version=" << protocolVersion << " nProcs=" << Pstream::nProcs()
+    os << command::HELLO << " nProcs=" << Pstream::nProcs()
        << " time=" << time().value() << " deltaT=" << time().deltaTValue()
        << " endTime=" << time().endTime().value()
        << " patches=" << dict.get<wordList>("patches").size()
@@ -205,9 +215,20 @@ void couplerSession::solve()
 }
 
 
+void couplerSession::write()
+{
+    time().writeNow();
+    // The fields are on disk (closed files): now the mark that the folder is
+    // complete. Every rank marks its own folder (processorN/<time> in parallel).
+    OFstream marker(time().timePath()/completeMarker);
+    marker.precision(17);
+    marker << "time " << time().value() << nl << "index " << time().timeIndex() << nl;
+}
+
+
 void couplerSession::accept(bool write)
 {
-    if (write) time().writeNow();
+    if (write) this->write();
     written_ = write || (written_ && !unaccepted_);
     unaccepted_ = false;
     savedThisWindow_ = false;
@@ -239,7 +260,7 @@ void couplerSession::abort()
     os << command::BYE << " aborted";
     if (!unaccepted_)
     {
-        if (!written_) time().writeNow();
+        if (!written_) write();
         os << " time=" << time().value();
     }
     time().setEndTime(time().value());

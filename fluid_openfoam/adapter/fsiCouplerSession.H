@@ -29,6 +29,14 @@
     step, RESTORE without a SAVE since the last ACCEPT, SOLVE on top of an
     unaccepted step.
 
+    A time folder is complete or absent: after writeNow() every rank writes
+    the marker <time>/.fsi-complete (completeMarker) into its own folder, so a
+    solver killed while writing leaves a folder without it, which a resume
+    ignores (fluid_openfoam/restart.py).
+
+    Every failure during start() ends pimpleFoam (FatalError does not throw
+    there): no uncoupled run when the coupler cannot be reached.
+
     The end time is extended while coupling (a step at t >= endTime could not
     be repeated) and set to the current time by FINISH and ABORT. Fields are
     written only by ACCEPT and ABORT, so an unconverged pass is never written;
@@ -49,6 +57,9 @@ namespace Foam
 {
 namespace fsi
 {
+
+//- The file in a time folder that says it was written completely
+constexpr const char* completeMarker = ".fsi-complete";
 
 class couplerSession
 {
@@ -77,6 +88,8 @@ class couplerSession
     void save();
     void restore();
     void solve();
+    //- Write the fields now, then the completeness marker
+    void write();
     void accept(bool write);
     void finish();
     void abort();

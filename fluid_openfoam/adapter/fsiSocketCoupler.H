@@ -16,13 +16,15 @@
         type      fsiSocketCoupler;
         libs      ("libfsiSocketCoupler.so");
         address   "unix:/path/to/socket";  // or tcp:host:port
+        token     "...";       // the run's token: the first frame (CONNECT) carries it
         patches   (flap);
         monitorPatches (cylinder); // optional: total force reported every step
         rho       1000;        // density: p and stress are kinematic
         nu        1e-3;        // optional: default from transportProperties
         p         p;  U  U;    // field names (optional)
         timeout   3600;        // s without word from the coupler before giving up
-        connectTimeout 60;     // s to find the coupler listening
+        connectTimeout 60;     // s to find the coupler listening (then FatalError:
+                               // the solver never runs uncoupled)
 \*---------------------------------------------------------------------------*/
 
 #ifndef functionObjects_fsiSocketCoupler_H

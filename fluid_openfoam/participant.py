@@ -276,7 +276,8 @@ class OpenFOAMParticipant(Participant):
             self.patches.append({"name": kv["name"], "faces": len(cf), "points": len(pts),
                                  "face_counts": fc, "point_counts": pc})
             centres.append(cf), areas.append(sf), points.append(pts)
-        centres, areas, self.points0 = np.vstack(centres), np.vstack(areas), np.vstack(points)
+        centres, areas, self.points0 = self._initial_geometry(np.vstack(centres), np.vstack(areas),
+                                                              np.vstack(points))
         self.monitors = [self.hello[f"monitor{i}"] for i in range(int(self.hello.get("monitors", 0)))]
         self.monitor_forces = {m: np.zeros(3) for m in self.monitors}
         if self.two_d:
@@ -289,6 +290,19 @@ class OpenFOAMParticipant(Participant):
         depth = self.depth if self.two_d else None
         return {f"{self.name}-faces": InterfaceMesh(f"{self.name}-faces", centres, areas, depth),
                 f"{self.name}-points": InterfaceMesh(f"{self.name}-points", self.points0, None, depth)}
+
+    def _initial_geometry(self, centres, areas, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The interface of the initial mesh: as sent on a fresh start (and kept in the case,
+        restart.INTERFACE); on a resume the adapter sends the moved mesh, and the kept one is
+        used, so that mappings and displacements (from the initial mesh) are the run's."""
+        if self.resume is None:
+            restart.save_interface(self.case_dir, centres, areas, points)
+            return centres, areas, points
+        try:
+            kept = restart.load_interface(self.case_dir, centres.shape, points.shape)
+        except ValueError as exc:
+            raise self._fail(f"cannot resume: {exc}") from None
+        return kept
 
     @property
     def dt(self) -> float:

@@ -9,18 +9,27 @@ starts from (:func:`mark_start`) before it launches the solver.
 :func:`prepare_resume` picks the complete folder of the coupler's resume time, removes the
 folders after it (the resumed run writes them again) and the incomplete ones, checks the step
 index OpenFOAM will continue from, and points the controlDict at that folder.
+
+A resumed pimpleFoam starts on the moved mesh of that time, but the coupler's interface meshes
+(its mappings, and the displacements, which are measured from the initial mesh) are those of
+the first start: a fresh start keeps them in the case (:data:`INTERFACE`) and a resume reads
+them back (:func:`save_interface`, :func:`load_interface`).
 """
 
 from __future__ import annotations
 
 import logging
+import os
 import re
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from .case_setup import set_start_time
 
 MARKER = ".fsi-complete"
+INTERFACE = ".fsi-interface.npz"   # the initial interface geometry, kept by a fresh start
 log = logging.getLogger(__name__)
 
 
@@ -106,3 +115,26 @@ def prepare_resume(case_dir: Path, n_procs: int, t: float, index: int) -> str:
             shutil.rmtree(r / n, ignore_errors=True)
     set_start_time(case_dir, name)
     return name
+
+
+def save_interface(case_dir: Path, centres: np.ndarray, areas: np.ndarray, points: np.ndarray) -> None:
+    """Keep the initial interface geometry in the case (written under a temporary name and
+    renamed: complete or absent)."""
+    path = Path(case_dir) / INTERFACE
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, centres=centres, areas=areas, points=points)
+    os.replace(tmp, path)
+
+
+def load_interface(case_dir: Path, faces_shape: tuple, points_shape: tuple) -> tuple[np.ndarray, ...]:
+    """(centres, areas, points) kept by the fresh start; ValueError when they are missing or
+    do not fit the interface the adapter sent (its face and point counts)."""
+    path = Path(case_dir) / INTERFACE
+    if not path.is_file():
+        raise ValueError(f"the initial interface geometry {path} is missing (written by a fresh start)")
+    with np.load(path) as f:
+        kept = f["centres"], f["areas"], f["points"]
+    if kept[0].shape != tuple(faces_shape) or kept[2].shape != tuple(points_shape):
+        raise ValueError(f"{path} holds {len(kept[0])} faces and {len(kept[2])} points, the mesh "
+                         f"{faces_shape[0]} and {points_shape[0]}")
+    return kept

@@ -408,9 +408,10 @@ def test_a_stopped_solver_ends_a_coupled_run_after_solve_timeout(tmp_path):
 
 @needs_adapter
 def test_resume_continues_exactly_from_the_last_complete_folder(tmp_path):
-    """6 windows in one pass against 3, a kill -9, a half-written folder, and a resume from the
+    """6 windows in one pass against 4, a kill -9, a half-written folder, and a resume from the
     folder of window 3: the same forces and the same written fields, bit for bit (PCG on p:
-    GAMG repeats differ at its tolerance, docs/fluid.md)."""
+    GAMG repeats differ at its tolerance, docs/fluid.md). Written ascii with 17 digits, which
+    round-trips doubles."""
     once = OpenFOAMParticipant(flap_case(tmp_path / "once", p_solver="PCG"), two_d=True)
     x0 = once.start()["fluid-points"].points
     ref = drive(once, 1, 6, 3, x0)
@@ -425,7 +426,9 @@ def test_resume_continues_exactly_from_the_last_complete_folder(tmp_path):
     (d / "0.05" / "U").write_text("half")          # killed while writing: no marker
     second = OpenFOAMParticipant(d, two_d=True)
     second.resume_at(0.03, 3)
-    second.start()
+    meshes = second.start()       # the initial interface, not the moved mesh pimpleFoam starts on
+    assert np.array_equal(meshes["fluid-points"].points, x0)
+    assert not np.array_equal(second.positions(), x0)
     again = drive(second, 4, 6, 3, x0)
     second.finish()
     assert np.array_equal(again, ref[3:])
@@ -434,15 +437,59 @@ def test_resume_continues_exactly_from_the_last_complete_folder(tmp_path):
         assert max_abs_diff(tmp_path / "once" / "0.06" / f, d / "0.06" / f) == 0.0, f
 
 
-def flap_case_file(tmp: Path, windows: int) -> Path:
-    """The flap case file with its output and the fluid's work_dir in ``tmp``."""
+def flap_case_file(tmp: Path, windows: int, write_interval: int = 50, tag: str = "") -> Path:
+    """The flap case file with its output (``tmp/out<tag>``, the fluid's work_dir in it) in ``tmp``."""
     text = (ROOT / "cases/perpendicular_flap/case.toml").read_text()
-    text = text.replace('output_dir = "build/runs/perpendicular_flap"', f'output_dir = "{tmp}/out"')
-    text = text.replace('work_dir = "build/runs/perpendicular_flap/fluid"', f'work_dir = "{tmp}/fluid"')
-    text = text.replace("end_time = 5.0", f"end_time = {windows * DT}")
-    path = tmp / "case.toml"
+    for old, new in (('output_dir = "build/runs/perpendicular_flap"', f'output_dir = "{tmp}/out{tag}"'),
+                     ('work_dir = "build/runs/perpendicular_flap/fluid"', f'work_dir = "{tmp}/out{tag}/fluid"'),
+                     ("end_time = 5.0", f"end_time = {windows * DT}"),
+                     ("write_interval = 50", f"write_interval = {write_interval}")):
+        assert old in text
+        text = text.replace(old, new)
+    path = tmp / f"case{tag}.toml"
     path.write_text(text)
     return path
+
+
+def coupler_run(case: Path, *args: str, **kw) -> subprocess.Popen:
+    """``python -m coupler run case args``, SIGINT as in a terminal (a shell's background job,
+    pytest's parent perhaps, ignores it, and the child would inherit that)."""
+    return subprocess.Popen([sys.executable, "-m", "coupler", "run", str(case), *args], cwd=ROOT,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL), **kw)
+
+
+def tip_history(out: Path) -> np.ndarray:
+    lines = (out / "watch_tip.csv").read_text().splitlines()[1:]
+    return np.array([[float(x) for x in line.split(",")] for line in lines])
+
+
+@needs_adapter
+@pytest.mark.parametrize("write_interval", [10, 20])
+def test_the_flap_resumed_after_20_of_40_windows_is_the_uninterrupted_run(tmp_path, write_interval):
+    """The flap case file, 40 windows in one run against a run whose coupler is killed (SIGKILL)
+    after window 25 and resumed from window 20 (its last write window): the tip history is the
+    same, bit for bit, and so are the fluid's fields at the end. Exact because every state is
+    restored exactly: the fluid's time folder (ascii, 17 digits: doubles round-trip), its initial
+    interface (restart.INTERFACE), the flap's restart file, the coupler's state; and the case's
+    linear solvers carry nothing from one solve to the next (with GAMG on p the resumed tip
+    differs by 6e-11 m, the pressure by 1e-7: docs/fluid.md)."""
+    once = coupler_run(flap_case_file(tmp_path, 40, write_interval, "_once"), "--quiet")
+    assert once.wait(timeout=300) == 0, once.stdout.read()
+    case = flap_case_file(tmp_path, 40, write_interval)
+    first = coupler_run(case)
+    for line in first.stdout:
+        if re.match(r"\[\s*25/", line):
+            first.kill()
+            break
+    first.wait()
+    again = coupler_run(case, "--resume", "--quiet")
+    assert again.wait(timeout=300) == 0, again.stdout.read()
+    a, b = tip_history(tmp_path / "out_once"), tip_history(tmp_path / "out")
+    assert a.shape == (40, 4) and np.array_equal(a, b)
+    for f in ("U", "p", "phi", "polyMesh/points"):
+        assert max_abs_diff(tmp_path / "out_once/fluid/0.4" / f, tmp_path / "out/fluid/0.4" / f) == 0.0, f
 
 
 @needs_adapter
@@ -453,25 +500,31 @@ def test_no_solver_outlives_the_coupler(tmp_path, sig, when):
     (setting up or connecting; measured: pimpleFoam is up by then) or as soon as pimpleFoam runs:
     no pimpleFoam of the case is left. SIGKILL, and SIGTERM while PETSc's own signal handler is
     installed (it calls MPI_Abort), run no code of the coupler: PR_SET_PDEATHSIG ends the solver."""
-    case = flap_case_file(tmp_path, 200)
-    # SIGINT as in a terminal (a shell's background job, pytest's parent perhaps, ignores it)
-    coupler = subprocess.Popen([sys.executable, "-m", "coupler", "run", str(case), "--quiet"], cwd=ROOT,
-                               env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    coupler = coupler_run(flap_case_file(tmp_path, 200), "--quiet")
+    fluid = tmp_path / "out" / "fluid"
     t0 = time.monotonic()
     if when == "solver":
-        while not solver_pids(tmp_path / "fluid") and time.monotonic() - t0 < 60 and coupler.poll() is None:
+        while not solver_pids(fluid) and time.monotonic() - t0 < 60 and coupler.poll() is None:
             time.sleep(0.02)
-        assert solver_pids(tmp_path / "fluid"), coupler.communicate(timeout=60)[0]
+        assert solver_pids(fluid), coupler.communicate(timeout=60)[0]
     else:
         time.sleep(when)
     coupler.send_signal(sig)
     out, _ = coupler.communicate(timeout=60)
     assert coupler.returncode != 0, out
-    assert gone(solver_pids(tmp_path / "fluid"), within=2.0), out
-    control = tmp_path / "fluid" / "system" / "controlDict"
+    assert gone(solver_pids(fluid), within=2.0), out
+    control = fluid / "system" / "controlDict"
     m = re.search(r'address\s+"unix:([^"]+/fsi-[^"]+)"', control.read_text()) if control.exists() else None
     if m:   # removed by the coupler, or (it died running no code of its own) by the next link
         Link().close()
         assert not Path(m.group(1)).parent.exists()
+
+
+def test_resume_needs_the_initial_interface(tmp_path):
+    d = fake_case(tmp_path / "c", {"0": True})
+    with pytest.raises(ValueError, match="initial interface geometry .* is missing"):
+        restart.load_interface(d, (4, 3), (6, 3))
+    restart.save_interface(d, np.zeros((4, 3)), np.ones((4, 3)), np.zeros((6, 3)))
+    assert restart.load_interface(d, (4, 3), (6, 3))[1].sum() == 12.0
+    with pytest.raises(ValueError, match="holds 4 faces and 6 points, the mesh 5 and 6"):
+        restart.load_interface(d, (5, 3), (6, 3))

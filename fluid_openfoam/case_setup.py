@@ -32,11 +32,20 @@ ROLES = ("inlet", "inlet_p", "outlet", "wall", "coupled", "slip", "empty", "symm
 FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam"}
 
 
+# OpenMPI for a parallel pimpleFoam on this machine, unless the environment says otherwise: ranks
+# talk through shared memory (no TCP transport, which listens on every interface) and mpirun's
+# own out-of-band channel names only the loopback interface. (OpenMPI 4.1 still binds that
+# channel's listening socket to every address: no setting restricts it.)
+OMPI_LOCAL = {"OMPI_MCA_btl": "self,vader", "OMPI_MCA_oob_tcp_if_include": "lo"}
+
+
 def foam_env() -> dict[str, str]:
     env = dict(os.environ)
     env.update(FOAM_ENV)
     env["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
     env["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
+    for key, value in OMPI_LOCAL.items():
+        env.setdefault(key, value)
     # The venv's MPICH must not shadow Debian's OpenMPI for OpenFOAM (see docs/decisions.md).
     env["PATH"] = ":".join(p for p in env.get("PATH", "").split(":") if ".venv" not in p) or "/usr/bin:/bin"
     return env

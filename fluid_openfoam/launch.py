@@ -2,8 +2,8 @@
 
 A solver is started
 - in a session of its own (``start_new_session``): :func:`kill` ends its whole process group
-  (mpirun and its ranks too), and a Ctrl-C in the terminal reaches only the coupler, which
-  decides what the solver does;
+  and every process below it (mpirun puts each rank into a group of its own), and a Ctrl-C in
+  the terminal reaches only the coupler, which decides what the solver does;
 - with ``PR_SET_PDEATHSIG = SIGKILL`` (prctl(2), set between fork and exec): the kernel kills
   it when the coupler's process dies, even by SIGKILL, when no Python code runs any more. The
   signal follows the death of the *thread* that started it: start solvers from the main thread;
@@ -50,15 +50,31 @@ def kill(proc: subprocess.Popen | None, wait_s: float = 1.0) -> None:
     ignored, so this is only the kernel's delivery)."""
     if proc is None or proc not in _LIVE:
         return
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass
+    ranks = descendants(proc.pid)      # mpirun puts each rank in a process group of its own
+    for pid, group in [(proc.pid, True)] + [(r, False) for r in ranks]:
+        try:
+            os.killpg(pid, signal.SIGKILL) if group else os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
     try:
         proc.wait(timeout=wait_s)
     except subprocess.TimeoutExpired:
         return                          # not reaped: the atexit handler tries again
     forget(proc)
+
+
+def descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (children, their children, ...), from /proc."""
+    out, todo = [], [pid]
+    while todo:
+        for task in Path(f"/proc/{todo.pop()}/task").glob("*/children"):
+            try:
+                kids = [int(k) for k in task.read_text().split()]
+            except OSError:
+                continue
+            out += kids
+            todo += kids
+    return out
 
 
 def forget(proc: subprocess.Popen) -> None:

@@ -15,7 +15,9 @@ from fluid_openfoam import case_setup
 from fluid_openfoam.participant import OpenFOAMParticipant
 
 ROOT = Path(__file__).resolve().parents[1]
-FLAP = (ROOT / "cases" / "perpendicular_flap" / "case.toml").read_text()
+_CASE = (ROOT / "cases" / "perpendicular_flap" / "case.toml").read_text()
+# the flap's case file without its own solvers and pimple tables: each test adds its own
+FLAP = _CASE[:_CASE.index("[participants.fluid.solvers]")] + _CASE[_CASE.index("[participants.solid]"):]
 TUTORIAL_LIKE = """
 [participants.fluid.solvers]
 U = { solver = "smoothSolver", smoother = "symGaussSeidel", tolerance = 1e-6, rel_tol = 1e-4 }

@@ -11,6 +11,11 @@ talk through shared memory. ``FI_PROVIDER=shm`` does the same for the libfabric 
 for ``MPI_Init``: it is removed again afterwards, so children of this process (``mpiexec``,
 OpenFOAM's OpenMPI, which also reads ``UCX_*``) get the caller's environment.
 
+PETSc is initialised here too, with ``-no_signal_handler``: PETSc's own handler would take
+SIGTERM (and SIGINT's siblings) from the coupler, print a "Caught signal" error and call
+MPI_Abort, so the coupler's clean stop (participants aborted, history closed, exit 143) would
+never run. Python's handlers stay in charge; a crash in compiled code still ends the process.
+
 Every module of this room imports MPI from here, before dolfinx and petsc4py.
 """
 
@@ -37,5 +42,10 @@ try:
 finally:
     for _name in _SET:
         os.environ.pop(_name, None)
+
+import petsc4py  # noqa: E402
+
+if "petsc4py.PETSc" not in sys.modules:           # later calls of init() are no-ops
+    petsc4py.init(["python", "-no_signal_handler"])   # argv[0], then the options
 
 __all__ = ["MPI", "LOCAL_ONLY", "local_settings"]

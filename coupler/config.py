@@ -376,6 +376,10 @@ def _convergence(cr: dict, names: list[str], where: Where) -> list[PluginConfig]
     for i, m in enumerate([conv] if isinstance(conv, dict) else conv):
         pc = _plugin(m, "convergence", where.at(i), CONVERGENCE_KEYS)
         _exchanged(pc.params["data"], names, where.at(i).at("data"))
+        if "limit" in pc.params:      # a measure's limit: a positive, finite number
+            limit = Key(kind=float, above=0.0).check(pc.params["limit"], where.at(i).at("limit"))
+            if not math.isfinite(limit):
+                raise where.at(i).at("limit").err(f"must be finite, got {limit!r}")
         measures.append(pc)
     return measures
 

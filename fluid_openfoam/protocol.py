@@ -249,9 +249,12 @@ class Link:
         return view
 
     def _send(self, *parts) -> None:
+        """Send every part; MSG_NOSIGNAL: a peer that went away is an EPIPE here, never a SIGPIPE
+        that kills the coupler (gmsh.initialize(), used by mesh generators in this process,
+        resets SIGPIPE to its default, terminate)."""
         try:
             for p in parts:
-                self.conn.sendall(p)
+                self.conn.sendall(p, socket.MSG_NOSIGNAL)
         except OSError as exc:          # BrokenPipeError, ConnectionResetError, ...
             raise LinkClosed(f"the solver went away ({exc})") from None
 

@@ -146,6 +146,20 @@ def test_a_reset_connection_is_link_closed_not_a_raw_socket_error():
     link.close()
 
 
+def test_a_broken_link_is_an_error_even_with_sigpipe_at_its_default():
+    """gmsh.initialize() (mesh generators run it in the coupler's process) sets SIGPIPE back to
+    its default action, terminate: a send to a solver that went away must still be LinkClosed
+    (MSG_NOSIGNAL), not a coupler killed by SIGPIPE. In a subprocess, so a regression cannot
+    take the test session down."""
+    script = ("import signal, sys; signal.signal(signal.SIGPIPE, signal.SIG_DFL); "
+              f"sys.path.insert(0, {str(Path(__file__).parent)!r}); "
+              "import test_fluid_reliability as t; "
+              "t.test_a_reset_connection_is_link_closed_not_a_raw_socket_error(); print('survived')")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0 and "survived" in out.stdout, (out.returncode, out.stderr[-2000:])
+
+
 def test_a_silent_peer_is_a_timeout():
     link = Link(timeout=0.3)
     c = connect_unix(link, f"{commands.CONNECT} version=3 token={link.token}")

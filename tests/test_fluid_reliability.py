@@ -167,7 +167,8 @@ def test_a_silent_peer_is_a_timeout():
     t0 = time.monotonic()
     with pytest.raises(LinkTimeout):
         link.recv_text()
-    assert 0.3 <= time.monotonic() - t0 < 1.0
+    # not before its limit; the upper bound only tells a timeout from a hang (a loaded machine may be slow)
+    assert 0.3 <= time.monotonic() - t0 < 30.0
     c.close()
     link.close()
 

@@ -8,7 +8,7 @@ The exit code is 128 + the signal number (130 for SIGINT, 143 for SIGTERM).
 
 A second signal while that runs forces: ``kill()`` on every participant (their child processes
 end at once), then the process exits without further clean-up (``os._exit``). The files
-written per window stay readable: each window is flushed when it is accepted.
+written per window stay readable: the history is written in whole batches.
 """
 
 from __future__ import annotations
@@ -17,6 +17,25 @@ import os
 import signal
 import sys
 import threading
+
+
+# signals received before an :class:`Interrupts` was entered (``python -m coupler`` records them
+# from its first line on, coupler/__main__.py)
+EARLY: list[int] = []
+
+
+def record_early() -> None:
+    """From now on until an :class:`Interrupts` is entered, SIGINT and SIGTERM raise
+    KeyboardInterrupt as Python's default does, and are remembered: a KeyboardInterrupt that
+    lands in a callback during the imports is swallowed by Python ("Exception ignored in ..."),
+    and the run would go on as if nothing was asked. Entering :class:`Interrupts` raises a
+    remembered one."""
+    def early(signum, frame):
+        EARLY.append(signum)
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, early)
 
 
 class Interrupted(KeyboardInterrupt):
@@ -53,6 +72,9 @@ class Interrupts:
         if threading.current_thread() is threading.main_thread():
             for s in self.SIGNALS:
                 self._previous[s] = signal.signal(s, self._handle)
+            if EARLY:                       # a signal before this point that was swallowed
+                self.received = 1
+                raise Interrupted(EARLY.pop(0))
         return self
 
     def __exit__(self, *exc) -> None:

@@ -35,8 +35,13 @@ FOAM_ENV = {"WM_PROJECT_DIR": "/usr/share/openfoam"}
 # OpenMPI for a parallel pimpleFoam on this machine, unless the environment says otherwise: ranks
 # talk through shared memory (no TCP transport, which listens on every interface) and mpirun's
 # own out-of-band channel names only the loopback interface. (OpenMPI 4.1 still binds that
-# channel's listening socket to every address: no setting restricts it.)
-OMPI_LOCAL = {"OMPI_MCA_btl": "self,vader", "OMPI_MCA_oob_tcp_if_include": "lo"}
+# channel's listening socket to every address: no setting restricts it.) A waiting rank yields
+# its core (mpi_yield_when_idle): while the master rank waits on the socket for the coupler, the
+# other ranks wait in the interface gather, and a spinning rank takes a core from the coupler and
+# the solid (measured on the flap with 2 ranks on this 2-core machine: 53 s against 10.5 s for
+# 5 windows; docs/fluid.md, "Parallel").
+OMPI_LOCAL = {"OMPI_MCA_btl": "self,vader", "OMPI_MCA_oob_tcp_if_include": "lo",
+              "OMPI_MCA_mpi_yield_when_idle": "1"}
 
 
 def foam_env() -> dict[str, str]:
@@ -91,6 +96,7 @@ class FluidCase:
     write_format: str = "ascii"
     write_precision: int = 17                  # exact round trip of doubles in ascii
     n_procs: int = 1
+    # the `simple` split (x, y, z); a product other than n_procs is scaled (split_for)
     decomposition: tuple[int, int, int] = (2, 1, 1)
     extra_functions: dict = field(default_factory=dict)
 
@@ -103,6 +109,9 @@ class FluidCase:
         self.solvers = solver_settings.check(self.solvers)
         if not self.moving and any(f.startswith("cellDisplacement") for f in self.solvers):
             raise ValueError("solvers: cellDisplacement settings for a static mesh (motion is None)")
+        if isinstance(self.n_procs, bool) or not isinstance(self.n_procs, int) or self.n_procs < 1:
+            raise ValueError(f"n_procs: must be an integer >= 1, got {self.n_procs!r}")
+        self.decomposition = split_for(self.n_procs, self.decomposition)
 
     @property
     def moving(self) -> bool:
@@ -111,6 +120,19 @@ class FluidCase:
     @property
     def coupled_patches(self) -> list[str]:
         return [n for n, r in self.patches.items() if r == "coupled"]
+
+
+def split_for(n_procs: int, preferred: tuple[int, int, int]) -> tuple[int, int, int]:
+    """The `simple` decomposition of ``n_procs`` subdomains: ``preferred`` when its product is
+    ``n_procs``, else all of them along its direction of most subdomains (a generator's (1, 1, 2)
+    says "split along z"; (1, 1, n) for n ranks)."""
+    preferred = tuple(int(k) for k in preferred)
+    if len(preferred) != 3 or min(preferred) < 1:
+        raise ValueError(f"decomposition: three positive counts (x, y, z), got {preferred!r}")
+    if preferred[0] * preferred[1] * preferred[2] == n_procs:
+        return preferred
+    axis = preferred.index(max(preferred))
+    return tuple(n_procs if i == axis else 1 for i in range(3))
 
 
 # -- fields --------------------------------------------------------------------------------

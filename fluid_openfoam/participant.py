@@ -195,6 +195,7 @@ class OpenFOAMParticipant(Participant):
             raise ParticipantError(f"{self.name}: adapter library {ADAPTER_LIB} missing: run `make setup`")
         if not (self.case_dir / "system" / "controlDict").exists():
             raise ParticipantError(f"{self.name}: no OpenFOAM case in {self.case_dir} (system/controlDict missing)")
+        self._check_decomposed()
         if self.resume is not None:
             try:
                 restart.prepare_resume(self.case_dir, self.n_procs, *self.resume)
@@ -209,6 +210,18 @@ class OpenFOAMParticipant(Participant):
                          timeout=self.connect_timeout)
         set_link(self.case_dir, address=f'"{self.link.address}"', token=f'"{self.link.token}"',
                  connectTimeout=f"{self.connect_timeout:g}")
+
+    def _check_decomposed(self) -> None:
+        """``n_procs`` > 1 needs the case decomposed into exactly that many processor folders
+        (a generator does it; an existing case may have been decomposed for another count)."""
+        if self.n_procs <= 1:
+            return
+        found = sorted(p.name for p in self.case_dir.glob("processor[0-9]*") if p.is_dir())
+        if len(found) != self.n_procs:
+            raise ParticipantError(
+                f"{self.name}: n_procs = {self.n_procs}, but {self.case_dir} is decomposed into "
+                f"{len(found)} processor folder(s) ({', '.join(found) or 'none'}): run decomposePar "
+                f"with numberOfSubdomains {self.n_procs}, or give the participant a generator")
 
     def _command(self) -> list[str]:
         if self.n_procs > 1:

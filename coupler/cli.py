@@ -4,6 +4,8 @@
     validate CASE.toml          check the case file only (nothing is constructed or started)
     study STUDY.toml [--scenes N] [--list] [--no-plot]
                                 run (or continue) a study: scenes of a case against a reference
+    report RUN_DIR [--output PNG] [--slowest N] [--no-plot]
+                                a run's summary and one-page PNG (coupler/report/)
     types                       list plugin types and participant types
 
 ``run`` holds the output directory for the run's length (coupler/run_dir.py: one run at a time,
@@ -12,7 +14,9 @@ handles SIGINT and SIGTERM (coupler/interrupts.py). Exit codes: 0 done; 2 the ca
 output directory (another run holds it, an earlier run without --resume or --overwrite, not
 writable, nothing to resume); 3 the coupling failed (a participant died or failed, divergence,
 max iterations); 4 an output file could not be written; 130 / 143 interrupted by SIGINT /
-SIGTERM; 1 a bug (with its traceback).
+SIGTERM; 1 a bug (with its traceback). In a terminal ``run`` and ``study`` show a progress bar
+(tqdm); with stdout a log or a pipe, or with ``--quiet``, ``run`` prints its per-window lines (or
+none) as before.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import numpy as np
 from . import config as cfg
 from . import plugins, resume
 from .interrupts import Interrupts, exit_code
-from .observers import OutputError
+from .observers import OutputError, ProgressBar, bar_width
 from .participant import ParticipantError
 from .run_dir import RunDir, RunDirError, check_writable, earlier_run
 from .schemes.base import CouplingError
@@ -59,6 +63,11 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--scenes", type=int, help="stop after the first N scenes (the reference runs first)")
     s.add_argument("--list", action="store_true", help="validate the study and list its scenes; run nothing")
     s.add_argument("--no-plot", action="store_true")
+    rp = sub.add_parser("report", help="summary and one-page PNG of a run directory (docs/coupler.md, Run report)")
+    rp.add_argument("run_dir")
+    rp.add_argument("--output", help="the PNG (default RUN_DIR/report.png)")
+    rp.add_argument("--slowest", type=int, default=5, help="how many of the slowest windows to list")
+    rp.add_argument("--no-plot", action="store_true")
     return ap
 
 
@@ -71,6 +80,8 @@ def main(argv=None) -> int:
         return types()
     if args.cmd == "validate":
         return validate(args)
+    if args.cmd == "report":
+        return report(args)
     return run(args)
 
 
@@ -143,10 +154,12 @@ def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> s
     if point is not None:
         print(f"resuming {rd.path} after window {point.index} (t = {point.t:g} s)", flush=True)
     n = case.run.windows
-    progress = None if args.quiet else (lambda line: print(f"[{line.split()[1]:>5s}/{n}] {line}", flush=True))
+    bar = not args.quiet and terminal()
+    lines = None if args.quiet or bar else (lambda line: print(f"[{line.split()[1]:>5s}/{n}] {line}", flush=True))
     t0 = time.perf_counter()
-    run = build(case, progress=progress, output_dir=rd.path, history=False if args.no_history else None,
+    run = build(case, progress=lines, output_dir=rd.path, history=False if args.no_history else None,
                 resume=point, on_participant=interrupts.watch)
+    add_observers(run, rd.path, point, bar)
     run.execute()
     t = run.timing
     wall = time.perf_counter() - t0
@@ -159,6 +172,43 @@ def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> s
     if run.history_path:
         line += f"\nhistory: {run.history_path}"
     return line
+
+
+def terminal() -> bool:
+    """Whether stdout is a terminal (the progress bar; a log or a pipe gets the lines)."""
+    try:
+        return sys.stdout.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def add_observers(run, out_dir: Path, point, bar: bool) -> None:
+    """What the command line adds to a built run: the interface series (coupler/interface_output.py,
+    before the state writer: a resumed run finds its steps up to the state) and, in a terminal,
+    the progress bar (coupler/observers.py ``ProgressBar``) unless ``[run] progress = false``."""
+    from .interface_output import InterfaceOutput
+
+    obs = run.scheme.observers
+    obs.insert(len(obs) - 1, InterfaceOutput.for_run(run, out_dir, None if point is None else point.t))
+    if bar and run.case.run.progress:
+        obs.append(ProgressBar(run.case.run.windows, run.first_window, file=sys.stdout))
+
+
+def report(args) -> int:
+    """``report RUN_DIR``: print the run's summary and write its PNG (coupler/report/)."""
+    from .report import figure, format_summary, load, summarize
+    from .report.data import ReportError
+
+    try:
+        data = load(args.run_dir)
+    except ReportError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    summary = summarize(data, args.slowest)
+    print(format_summary(summary, args.run_dir))
+    if not args.no_plot:
+        print(f"report: {figure(data, summary, args.output or Path(args.run_dir) / 'report.png')}")
+    return 0
 
 
 def study(args) -> int:
@@ -186,8 +236,32 @@ def run_study(studies, args) -> int:
             print(f"[{tag}] {sc.label}: {sc.dir}{shared}")
         print(f"{st.path}: valid ({len(st.scenes)} scenes and the reference, combine {st.combine})")
         return 0
-    studies.run(st, limit=args.scenes, plot=not args.no_plot, echo=lambda line: print(line, flush=True))
+    total = 1 + (len(st.scenes) if args.scenes is None else min(args.scenes, len(st.scenes)))
+    echo, bar = study_echo(total)
+    try:
+        studies.run(st, limit=args.scenes, plot=not args.no_plot, echo=echo)
+    finally:
+        if bar is not None:
+            bar.close()
     return 0
+
+
+def study_echo(total: int):
+    """(echo, bar) for a study: in a terminal, a tqdm bar over the scenes (the reference
+    counted), each scene's line printed above it; else the lines alone (bar None)."""
+    if not terminal():
+        return (lambda line: print(line, flush=True)), None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, unit="scene", file=sys.stdout, leave=True, **bar_width(sys.stdout),
+               bar_format="{percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} scenes [{elapsed}<{remaining}, "
+                          "{rate_inv_fmt}]")
+
+    def echo(line: str) -> None:
+        bar.write(line, file=sys.stdout)
+        if line.startswith("["):     # a scene's row (execute.py: "[ref]", "[i/n]")
+            bar.update(1)
+    return echo, bar
 
 
 if __name__ == "__main__":

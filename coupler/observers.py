@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -172,6 +173,52 @@ class Progress(Observer):
         flag = "" if record.converged else "  (NOT CONVERGED, accepted)"
         self.print_line(f"window {window.index:5d}  t = {window.t_end:.4e}  it = {record.iterations:3d}  "
                         + "  ".join(f"{m} = {v:.2e}" for m, v in shown.items()) + flag)
+
+
+def bar_width(file) -> dict:
+    """tqdm's width options: follow the terminal, or 100 columns where it reports none (a
+    pseudo-terminal without a size prints an empty bar otherwise)."""
+    try:
+        cols = os.get_terminal_size(file.fileno()).columns
+    except (AttributeError, OSError, ValueError):
+        cols = 0
+    return {"dynamic_ncols": True} if cols > 0 else {"ncols": 100}
+
+
+class ProgressBar(Observer):
+    """One updating terminal line for a run (tqdm): windows done / total, the simulated time
+    and the iterations of the last window, elapsed and left, seconds per window (the mean over
+    the windows run in this process). A window accepted unconverged is printed as a line of its
+    own above the bar. ``first`` > 1: a resumed run (the bar starts at ``first - 1``). Used by
+    the command line only when stdout is a terminal (coupler/cli.py); logs keep the lines of
+    :class:`Progress`."""
+
+    FORMAT = ("{desc}{percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} windows{postfix} "
+              "[{elapsed}<{remaining}, {rate_inv_fmt}]")
+
+    def __init__(self, total: int, first: int = 1, file=None, desc: str = ""):
+        self.total, self.first, self.file, self.desc = int(total), int(first), file, desc
+        self.bar = None
+
+    def run_started(self, scheme) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=self.total, initial=self.first - 1, file=self.file, desc=self.desc,
+                        unit="window", bar_format=self.FORMAT, leave=True, **bar_width(self.file))
+
+    def window_accepted(self, scheme, window, record: WindowRecord) -> None:
+        if self.bar is None:
+            return
+        if not record.converged:
+            self.bar.write(f"window {window.index}: NOT CONVERGED after {record.iterations} iterations, accepted",
+                           file=self.file)
+        self.bar.set_postfix_str(f"t = {window.t_end:.4g} s, it = {record.iterations}", refresh=False)
+        self.bar.update(1)
+
+    def run_finished(self, scheme, error) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def _csv_line(values) -> bytes:

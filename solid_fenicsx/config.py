@@ -178,6 +178,7 @@ SCHEMA = Table({
     "newton": Key({}, table=Table({"rtol": Key(1e-10, above=0.0), "atol": Key(1e-12, low=0.0),
                                    "max_it": Key(30, low=1), "warm_start": Key(True)})),
     "force_spread": Key(True, doc="degree > 1: spread vertex forces as the conservative P1 traction"),
+    "n_procs": Key(1, kind=int, low=1, doc="ranks of the wall (> 1: its own processes, solid_fenicsx/ranks.py)"),
 }, title="participant type 'fenicsx-wall'", rules=(_finite, _against_mesh))
 
 

@@ -17,12 +17,21 @@ MPI_Abort, so the coupler's clean stop (participants aborted, history closed, ex
 never run. Python's handlers stay in charge; a crash in compiled code still ends the process.
 
 Every module of this room imports MPI from here, before dolfinx and petsc4py.
+
+:func:`rank_command` is how the wall is started on M ranks (``n_procs`` in the case file,
+solid_fenicsx/ranks.py): the venv's ``mpiexec.gforker``, which runs the ranks on this machine
+and, unlike hydra's ``mpiexec`` (a control port on 0.0.0.0), opens no listening socket; the
+ranks then talk through shared memory (``UCX_TLS=self,sm`` above). ``FSI_SOLID_MPIEXEC`` names
+another launcher (hydra's ``mpiexec`` with a host file, a cluster's ``srun``), run as
+``<launcher> -n M <command>``.
 """
 
 from __future__ import annotations
 
 import os
+import shlex
 import sys
+from pathlib import Path
 
 LOCAL_ONLY = {"UCX_TLS": "self,sm", "FI_PROVIDER": "shm"}
 
@@ -48,4 +57,12 @@ import petsc4py  # noqa: E402
 if "petsc4py.PETSc" not in sys.modules:           # later calls of init() are no-ops
     petsc4py.init(["python", "-no_signal_handler"])   # argv[0], then the options
 
-__all__ = ["MPI", "LOCAL_ONLY", "local_settings"]
+
+def rank_command(n: int, argv: list[str], environ=os.environ) -> list[str]:
+    """The command that runs ``argv`` on ``n`` ranks of the venv's MPICH (module docstring)."""
+    given = environ.get("FSI_SOLID_MPIEXEC")
+    launcher = shlex.split(given) if given else [str(Path(sys.prefix) / "bin" / "mpiexec.gforker")]
+    return [*launcher, "-n", str(int(n)), *argv]
+
+
+__all__ = ["MPI", "LOCAL_ONLY", "local_settings", "rank_command"]

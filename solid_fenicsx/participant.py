@@ -93,7 +93,9 @@ class FenicsxWallParticipant(Participant):
         """Build from a case-file table, nothing started. The coupler's case runner calls
         ``from_config(name, params, case_dir)`` with the checked table, the run's ``dt``
         included (coupler/participant.py); ``from_config(table)`` also works, ``dt`` in the
-        table. Relative ``mesh.file`` and ``output.dir`` are taken from ``case_dir``."""
+        table. Relative ``mesh.file`` and ``output.dir`` are taken from ``case_dir``.
+        ``n_procs`` > 1: a :class:`solid_fenicsx.ranks.WallOnRanks` running this wall on that
+        many ranks of its own (the coupler sees the same contract)."""
         if isinstance(name, dict):
             config, name = dict(name), None
         else:
@@ -109,6 +111,9 @@ class FenicsxWallParticipant(Participant):
         obj = cls(config=config, source=source or str(case_dir or "<case>"),
                   key=f"participants.{name}" if name is not None else "")
         obj.case_dir = case_dir
+        if obj._config["n_procs"] > 1:          # the wall on its own ranks, driven from here
+            from .ranks import WallOnRanks
+            return WallOnRanks(obj, obj._config["n_procs"])
         return obj
 
     def initial_data(self):

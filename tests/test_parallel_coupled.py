@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 from cases import bench_tools, runner
+from coupler.participant import ParticipantError, Window
 from coupler.schema import ConfigError
 from fluid_openfoam.participant import ADAPTER_LIB
 
@@ -85,3 +86,107 @@ def test_fluid_ranks_are_checked_in_the_case_file():
     for bad, said in ((0, "must be >= 1"), (1.5, "must be"), ("2", "must be"), (True, "must be")):
         with pytest.raises(ConfigError, match=r"participants\.fluid\.n_procs: " + said):
             bench_tools.scene(FLAP, "build/runs/unused", {"participants": {"fluid": {"n_procs": bad}}})
+
+
+@pytest.mark.openfoam
+@pytest.mark.dolfinx
+@pytest.mark.slow
+@pytest.mark.parametrize("fluid_ranks, solid_ranks", [(1, 2), (2, 2)])
+def test_flap_solid_on_two_ranks_gives_the_serial_tip_history(serial_flap, tmp_path, fluid_ranks, solid_ranks):
+    """The wall on its own 2 ranks (solid_fenicsx/ranks.py): the same bound as the fluid's
+    (module docstring); the 2-rank LU (MUMPS) differs from the serial one by round-off
+    (measured 1.2e-13 relative)."""
+    if not ADAPTER_LIB.exists():
+        pytest.skip("adapter not built (make setup)")
+    tip1, it1 = serial_flap
+    out = tmp_path / f"f{fluid_ranks}s{solid_ranks}"
+    tip2, it2 = run_flap(out, fluid_ranks, solid_ranks)
+    assert it2 == it1
+    assert relative(tip2, tip1) < 1e-8
+    assert sorted(p.name for p in (out / "restart" / "solid").iterdir()) == [f"{WINDOWS:06d}.npz"]
+
+
+# -- the wall on M ranks, without a fluid -------------------------------------------------------
+DT = 0.01
+WALL = {"mesh": {"kind": "rectangle", "x0": [-0.05, 0.0], "x1": [0.05, 1.0], "nx": 2, "ny": 12},
+        "materials": {"1": {"E": 4e6, "nu": 0.3, "rho": 3000.0}}, "wet": [1, 2, 4], "clamp": [3],
+        "dt": DT, "degree": 2}
+
+
+def drive(p, windows: int = 4) -> list[np.ndarray]:
+    """Windows as an implicit scheme calls them: save, an iterate with half the load, restore,
+    the final iterate, accept (the load: per-vertex forces varying in time)."""
+    n = next(iter(p.start().values())).size
+    out = []
+    for k in range(1, windows + 1):
+        w = Window(k, (k - 1) * DT, DT)
+        f = np.zeros((n, 3))
+        f[:, 0], f[:, 1] = 60.0 * np.sin(7.0 * w.t_end) / n, 20.0 * np.cos(3.0 * w.t_end) / n
+        p.save_state()
+        p.solve_begin(w, {"Force": 0.5 * f})
+        p.solve_end()
+        p.restore_state()
+        p.solve_begin(w, {"Force": f})
+        out.append(p.solve_end()["Displacement"])
+        p.accept(w)
+    return out
+
+
+def rank_processes() -> list[int]:
+    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _is_rank(p)]
+
+
+def _is_rank(proc: Path) -> bool:
+    try:
+        return b"solid_fenicsx.rank_worker" in (proc / "cmdline").read_bytes()
+    except OSError:
+        return False
+
+
+@pytest.mark.dolfinx
+def test_wall_on_two_ranks_gives_the_serial_displacements_and_leaves_nothing_running(tmp_path):
+    """The proxy runs the same wall on 2 ranks: the same interface points in the same order
+    (input node order, docs/solid.md) and the serial displacements to the round-off of a
+    backward-stable LU on another partition (a relative eps * cond; this 2 x 12 P2 operator,
+    M / (beta dt^2) + K, is well conditioned: 1e-10 is far above it). finish() ends every rank."""
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    from solid_fenicsx.ranks import WallOnRanks
+    serial = FenicsxWallParticipant.from_config(dict(WALL))
+    ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    ranks.run_dir = tmp_path
+    assert isinstance(ranks, WallOnRanks) and ranks.needs.separate_process
+    assert ranks.reads == serial.reads and ranks.writes == serial.writes
+    d1, d2 = drive(serial), drive(ranks)
+    assert np.array_equal(serial.iface.points, ranks._meshes["solid_wet"].points)
+    scale = max(np.abs(d).max() for d in d1)
+    assert scale > 1e-6
+    assert max(np.abs(a - b).max() for a, b in zip(d1, d2)) < 1e-10 * scale
+    pid = ranks.proc.pid
+    ranks.finish()
+    assert ranks.proc.returncode == 0 and not Path(f"/proc/{pid}").exists()
+    assert rank_processes() == []
+    assert ranks._dir is None
+
+
+@pytest.mark.dolfinx
+def test_a_rank_error_names_the_wall_and_kill_ends_every_rank(tmp_path):
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    ranks.run_dir = tmp_path
+    ranks.start()
+    with pytest.raises(ParticipantError, match=r"FEniCSx wall on 2 ranks\): restore_state failed on a rank: "
+                                               r"rank 0: RuntimeError: solid: restore_state\(\) before save_state\(\)"):
+        ranks.restore_state()
+    assert rank_processes() == []          # the error killed the ranks
+    again = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    again.run_dir = tmp_path
+    again.start()
+    again.kill()
+    assert rank_processes() == []
+
+
+def test_solid_ranks_are_checked_in_the_case_file():
+    for bad, said in ((0, "must be >= 1"), (-2, "must be >= 1"), (2.0, "must be an integer"),
+                      ("2", "must be an integer"), (True, "must be an integer")):
+        with pytest.raises(ConfigError, match=r"participants\.solid\.n_procs: " + said):
+            bench_tools.scene(FLAP, "build/runs/unused", {"participants": {"solid": {"n_procs": bad}}})

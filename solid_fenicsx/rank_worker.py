@@ -1,0 +1,100 @@
+"""The wall on M ranks: ``mpiexec -n M python -m solid_fenicsx.rank_worker ADDRESS``, started by
+:class:`solid_fenicsx.ranks.WallOnRanks` in the coupler's process (issue 18 item 5).
+
+Every rank builds the same :class:`FenicsxWallParticipant` on its ``COMM_WORLD`` and makes the
+same calls (SPMD, as a wall run under ``mpiexec`` always did, docs/solid.md "Ordering and MPI").
+Rank 0 alone talks to the coupler: it connects to the Unix socket ``ADDRESS`` (a 0700 folder of
+the coupler's run), sends the token of ``FSI_SOLID_TOKEN`` as its first message, then receives
+one command per contract call, broadcasts it, and sends back rank 0's result, or the first
+error any rank raised. Inputs are read from rank 0 and outputs gathered there already
+(interface.py), so the ranks need nothing else from the coupler.
+
+Each rank dies with its launcher (``PR_SET_PDEATHSIG``), which dies with the coupler
+(fluid_openfoam/launch.py): no rank outlives the run. A connection that breaks ends the ranks
+(``MPI_Abort``)."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import socket
+import sys
+import traceback
+from multiprocessing.connection import Connection
+
+from .mpi import MPI
+
+LAST = ("finish", "abort")     # commands after which the ranks exit
+
+
+def die_with_parent() -> None:
+    """SIGKILL this rank when its launcher (mpiexec) dies, and now if it already has."""
+    parent = os.getppid()
+    ctypes.CDLL(None).prctl(1, signal.SIGKILL, 0, 0, 0)      # PR_SET_PDEATHSIG
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def connect(address: str) -> Connection:
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    sock.connect(address)
+    conn = Connection(sock.detach())
+    conn.send_bytes(os.environ.pop("FSI_SOLID_TOKEN", "").encode())
+    return conn
+
+
+class Session:
+    """The participant of this rank and the commands it answers (the contract's calls)."""
+
+    def __init__(self):
+        self.part = None
+
+    def build(self, config: dict, source: str, key: str, case_dir, run_dir, resume):
+        from .participant import FenicsxWallParticipant
+        self.part = FenicsxWallParticipant(config=config, source=source, key=key)
+        self.part.case_dir, self.part.run_dir = case_dir, run_dir
+        if resume is not None:
+            self.part.resume_at(*resume)
+        return MPI.COMM_WORLD.size
+
+    def call(self, name: str, args: tuple):
+        if name == "build":
+            return self.build(*args)
+        if name == "timings":
+            return dict(self.part.timings)
+        return getattr(self.part, name)(*args)
+
+
+def serve(conn: Connection | None, comm) -> None:
+    """Answer commands until ``finish`` or ``abort`` (rank 0 receives and replies)."""
+    session = Session()
+    while True:
+        msg = conn.recv() if comm.rank == 0 else None
+        name, args = comm.bcast(msg, root=0)
+        try:
+            reply = ("ok", session.call(name, args))
+        except Exception as exc:
+            reply = ("error", f"rank {comm.rank}: {type(exc).__name__}: {exc}\n{traceback.format_exc()}")
+        errors = [r[1] for r in comm.gather(reply if reply[0] == "error" else ("ok", None)) or []
+                  if r[0] == "error"]
+        if comm.rank == 0:
+            conn.send(("error", errors[0]) if errors else reply)
+        if name in LAST:
+            return
+
+
+def main(argv: list[str]) -> int:
+    die_with_parent()
+    comm = MPI.COMM_WORLD
+    conn = connect(argv[1]) if comm.rank == 0 else None
+    try:
+        serve(conn, comm)
+    except (EOFError, OSError) as exc:        # the coupler went away: end every rank
+        print(f"solid rank {comm.rank}: the coupler's connection broke ({exc!r})", file=sys.stderr, flush=True)
+        comm.Abort(1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

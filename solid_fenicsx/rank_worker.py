@@ -20,12 +20,15 @@ import os
 import signal
 import socket
 import sys
+import time
 import traceback
 from multiprocessing.connection import Connection
 
 from .mpi import MPI
 
 LAST = ("finish", "abort")     # commands after which the ranks exit
+TAG = 77                       # the tag of the commands rank 0 passes on
+IDLE_S = 5e-4                  # s between two probes of a waiting rank
 
 
 def die_with_parent() -> None:
@@ -66,12 +69,25 @@ class Session:
         return getattr(self.part, name)(*args)
 
 
+def next_command(conn: Connection | None, comm):
+    """Rank 0 reads the coupler's next command and sends it to every rank. The other ranks wait
+    for it sleeping (a probe every IDLE_S), not in a blocking MPI call: MPICH busy-polls, and a
+    rank spinning while the fluid solves takes a core from it (2 cores here)."""
+    if comm.rank == 0:
+        msg = conn.recv()
+        for r in range(1, comm.size):
+            comm.send(msg, dest=r, tag=TAG)
+        return msg
+    while not comm.iprobe(source=0, tag=TAG):
+        time.sleep(IDLE_S)
+    return comm.recv(source=0, tag=TAG)
+
+
 def serve(conn: Connection | None, comm) -> None:
     """Answer commands until ``finish`` or ``abort`` (rank 0 receives and replies)."""
     session = Session()
     while True:
-        msg = conn.recv() if comm.rank == 0 else None
-        name, args = comm.bcast(msg, root=0)
+        name, args = next_command(conn, comm)
         try:
             reply = ("ok", session.call(name, args))
         except Exception as exc:

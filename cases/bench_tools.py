@@ -19,8 +19,9 @@ RUNS = Path("build") / "runs"         # one directory per run, relative to the r
 def scene(case_file: Path, out: str | Path, *overrides: dict, end: float | None = None,
           dt: float | None = None):
     """The validated case file ``case_file`` with its run written to ``out`` (the fluid's case
-    to ``out/fluid``), its end time and window size ``dt`` replaced when given (``[run] dt``,
-    the only place a case file states it), and then each of ``overrides`` merged in turn
+    to ``out/fluid``, a participant's ``output.dir`` to ``out/<participant>``), its end time and
+    window size ``dt`` replaced when given (``[run] dt``, the only place a case file states it),
+    and then each of ``overrides`` merged in turn
     (:func:`cases.runner.merge`: a None deletes a key, a :class:`cases.runner.Replace` table
     replaces the file's)."""
     raw = tomllib.loads(Path(case_file).read_text())
@@ -31,6 +32,9 @@ def scene(case_file: Path, out: str | Path, *overrides: dict, end: float | None 
         run["dt"] = dt
     tables = raw.get("participants", {})
     base = {"run": run, "participants": {"fluid": {"work_dir": f"{out}/fluid"}} if "fluid" in tables else {}}
+    for name, table in tables.items():     # a participant's own output folder (the solid's VTX) too
+        if isinstance(table, dict) and isinstance(table.get("output"), dict) and "dir" in table["output"]:
+            base["participants"][name] = {"output": {"dir": str(Path(out).resolve() / name)}}
     for over in (base, *overrides):
         raw = runner.merge(raw, over)
     return cfg.validate(raw, Path(case_file))

@@ -9,7 +9,6 @@ the sample times, so a ramp is sampled finely enough to make that error negligib
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Callable
 
@@ -18,27 +17,19 @@ import numpy as np
 from .foam_dict import Raw
 
 
-def _foam_list(path: Path) -> list[str]:
-    text = Path(path).read_text()
-    body = text[text.index("}") + 1:] if "FoamFile" in text else text
-    m = re.search(r"\n(\d+)\s*\n\(", body)
-    n = int(m.group(1))
-    lines = body[m.end():].splitlines()
-    return [ln for ln in lines if ln.strip() and ln.strip() != ")"][:n]
-
-
 def patch_face_centres(case_dir: Path, patch: str) -> np.ndarray:
-    """Face centres (vertex averages) of ``patch`` from an ascii constant/polyMesh."""
+    """Face centres (vertex averages) of ``patch`` from constant/polyMesh (read with foamlib,
+    ascii or binary; docs/decisions.md)."""
+    from foamlib import FoamFile
+
     mesh = Path(case_dir) / "constant" / "polyMesh"
-    pts = np.array([[float(v) for v in ln.strip("()").split()] for ln in _foam_list(mesh / "points")])
-    btext = (mesh / "boundary").read_text()
-    m = re.search(r"\b" + re.escape(patch) + r"\s*\{[^}]*?nFaces\s+(\d+);[^}]*?startFace\s+(\d+);", btext, re.S)
-    if m is None:
+    boundary = dict(FoamFile(mesh / "boundary")[None])
+    if patch not in boundary:
         raise KeyError(f"{mesh / 'boundary'}: no patch {patch!r}")
-    n, start = int(m.group(1)), int(m.group(2))
-    faces = _foam_list(mesh / "faces")[start:start + n]
-    ids = [np.array([int(v) for v in f[f.index("(") + 1:f.index(")")].split()]) for f in faces]
-    return np.array([pts[i].mean(axis=0) for i in ids])
+    n, start = int(boundary[patch]["nFaces"]), int(boundary[patch]["startFace"])
+    pts = np.asarray(FoamFile(mesh / "points")[None], float)
+    faces = FoamFile(mesh / "faces")[None][start:start + n]
+    return np.array([pts[np.asarray(f, int)].mean(axis=0) for f in faces])
 
 
 def _vector_list(a: np.ndarray) -> str:

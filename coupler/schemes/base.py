@@ -19,7 +19,10 @@ solid (then mesh) once per step). Every scheme checkpoints every participant tha
 its last accepted window; only implicit schemes restore.
 
 The loop tells its observers (coupler/observers.py) what happens: window started, iteration
-done, window accepted, run finished. Histories, progress lines, timings, watch points and
+done, window accepted, run finished; and ``window_converged(scheme, window)`` after the last
+iteration of a window, before accept: an observer that decides the run is done (the steady
+criterion of coupler/steady.py) sets ``scheme.stop_reason`` there, the window is then written
+(``Window.write``) and the run ends after it. Histories, progress lines, timings, watch points and
 recorders are such observers; the loop itself only measures where the time goes (clock.py). The data that are iterated ("accelerated data") are those a
 participant reads before they are written in the same sweep: for a serial scheme the data
 written by a later participant and read by an earlier one (e.g. the wall displacement read by
@@ -102,6 +105,7 @@ class Scheme:
         self.on_max_iterations = on_max_iterations
         self.write_interval = int(write_interval)
         self.observers: list = list(observers or [])   # coupler/observers.py
+        self.stop_reason: str | None = None   # set by an observer (coupler/steady.py): end after this window
         self.iterated = self.iterated_data()
         self.predicted = self.predicted_data()
         self.clock = Clock(self.order)
@@ -166,6 +170,8 @@ class Scheme:
             self.notify("run_started")
             for n in range(first, n_windows + 1):
                 self.run_window(n, t0 + (n - 1) * dt, dt, last=(n == n_windows))
+                if self.stop_reason:
+                    break
         except BaseException as exc:
             self.abort(exc)
             if isinstance(exc, ParticipantError):
@@ -200,7 +206,8 @@ class Scheme:
         self.predict(window)
         k, converged, residuals = self.iterate(window)
         warning = None if converged else self.not_converged(window, residuals)
-        window = replace(window, iteration=k)
+        self.notify("window_converged", window)   # an observer may set stop_reason here
+        window = replace(window, iteration=k, write=window.write or bool(self.stop_reason))
         self.accept(window)
         record = WindowRecord(k, converged, residuals, self.relaxation(), self.clock.timings(), warning,
                               dict(self.clock.solves))

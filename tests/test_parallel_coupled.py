@@ -10,50 +10,38 @@ uniform (a distance-weighted one inflates OpenFOAM's residual normalisation so t
 after one sweep at any tolerance, docs/decisions.md: serial and parallel then differ by the
 unconverged ~13 % of the motion), every solve converged to an absolute 1e-14 and the coupling
 to a relative 1e-10 per window, both runs are within ~1e-10 of the same discrete fixed point:
-1e-8 leaves a factor 100 for the growth over 5 windows. Measured: 1e-14 (docs/results/fluid.md,
-"Coupled on several ranks").
+1e-8 leaves a factor 100 for the growth over 5 windows. Measured: 6e-15 (docs/results/parallel.md;
+without the uniform diffusivity or the tight tolerances, cases/perpendicular_flap/bench_ranks.py).
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from cases import bench_tools, runner
+from cases import bench_tools
+from cases.perpendicular_flap import bench_ranks
 from coupler.participant import ParticipantError, Window
 from coupler.schema import ConfigError
 from fluid_openfoam.participant import ADAPTER_LIB
 
 ROOT = Path(__file__).resolve().parent.parent
 FLAP = ROOT / "cases" / "perpendicular_flap" / "case.toml"
-WINDOWS = 5
-TIGHT = {"solver": "PCG", "preconditioner": "DIC", "tolerance": 1e-14, "rel_tol": 0.0}
-
-
-def flap_overrides(fluid_ranks: int = 1, solid_ranks: int = 1) -> dict:
-    """The flap with a uniform motion diffusivity, every linear solve to 1e-14 absolute and the
-    coupling to 1e-10 relative, so that a decomposition cannot change the answer beyond
-    round-off (module docstring)."""
-    solvers = {"p": TIGHT, "cellDisplacement": dict(TIGHT, min_iter=1),
-               "U": {"solver": "PBiCGStab", "preconditioner": "DILU", "tolerance": 1e-14, "rel_tol": 0.0}}
-    return {"run": {"write_interval": 100},
-            "coupling": {"max_iterations": 60,
-                         "convergence": [{"type": "relative", "data": "Displacement", "limit": 1e-10}]},
-            "participants": {"fluid": {"n_procs": fluid_ranks, "generator_params": {"diffusivity": "uniform"},
-                                       "solvers": runner.Replace(solvers)},
-                             **({"solid": {"n_procs": solid_ranks}} if solid_ranks != 1 else {})}}
+WINDOWS = bench_ranks.WINDOWS
 
 
 def run_flap(out: Path, fluid_ranks: int = 1, solid_ranks: int = 1) -> tuple[np.ndarray, list[int]]:
-    """The tip's (x, y) displacement per window and the iterations per window."""
-    shutil.rmtree(out, ignore_errors=True)
-    case = bench_tools.scene(FLAP, out, flap_overrides(fluid_ranks, solid_ranks), end=0.01 * WINDOWS)
-    result = runner.run(case)
-    tip = runner.read_csv(out / "watch_tip.csv")
-    return np.column_stack([tip["tip_x"], tip["tip_y"]]), result.iterations
+    """The tip's (x, y) displacement per window and the iterations per window, with a uniform
+    motion diffusivity, every linear solve to 1e-14 absolute and the coupling to 1e-10
+    relative, so that a decomposition cannot change the answer beyond round-off (module
+    docstring; cases/perpendicular_flap/bench_ranks.py)."""
+    tip, iterations, _ = bench_ranks.run(out, bench_ranks.overrides(fluid_ranks, solid_ranks))
+    return tip, iterations
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +49,7 @@ def serial_flap(tmp_path_factory):
     return run_flap(tmp_path_factory.mktemp("flap") / "serial")
 
 
-def relative(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.abs(a - b).max() / np.abs(b).max())
+relative = bench_ranks.relative
 
 
 @pytest.mark.openfoam
@@ -190,3 +177,55 @@ def test_solid_ranks_are_checked_in_the_case_file():
                       ("2", "must be an integer"), (True, "must be an integer")):
         with pytest.raises(ConfigError, match=r"participants\.solid\.n_procs: " + said):
             bench_tools.scene(FLAP, "build/runs/unused", {"participants": {"solid": {"n_procs": bad}}})
+
+
+# -- past one machine: the TCP link listens only where the case file says -----------------------
+def listeners_of_this_process() -> list[str]:
+    out = subprocess.run(["ss", "-H", "-l", "-t", "-n", "-p"], capture_output=True, text=True).stdout
+    return [ln.split()[3] for ln in out.splitlines() if f"pid={os.getpid()}," in ln]
+
+
+def external_address() -> str | None:
+    """An address of this machine other than loopback (None: the machine has none)."""
+    out = subprocess.run(["hostname", "-I"], capture_output=True, text=True).stdout.split()
+    v4 = [a for a in out if "." in a and not a.startswith("127.")]
+    return v4[0] if v4 else None
+
+
+@pytest.mark.skipif(shutil.which("ss") is None, reason="needs ss (iproute2) to list listening sockets")
+@pytest.mark.parametrize("host", ["127.0.0.1", "localhost", "external"])
+def test_the_tcp_link_listens_only_on_the_case_files_address(host):
+    """``address = "tcp:<host>:<port>"`` binds that one address: not every interface (0.0.0.0,
+    [::]), and not loopback as well when an external interface is named (allow_remote)."""
+    from fluid_openfoam.protocol import Link
+    if host == "external":
+        host = external_address()
+        if host is None:
+            pytest.skip("no address but loopback on this machine")
+    link = Link(f"tcp:{host}:0", allow_remote=True)
+    try:
+        port = link.address.rsplit(":", 1)[1]
+        mine = [a for a in listeners_of_this_process() if a.rsplit(":", 1)[1] == port]
+        expected = "127.0.0.1" if host == "localhost" else host
+        assert mine == [f"{expected}:{port}"], mine
+    finally:
+        link.close()
+
+
+@pytest.mark.dolfinx
+@pytest.mark.skipif(shutil.which("ss") is None, reason="needs ss (iproute2) to list listening sockets")
+def test_the_solid_ranks_and_their_launcher_listen_on_no_port(tmp_path):
+    """mpiexec.gforker and the wall's ranks open no TCP or UDP listener (hydra's mpiexec would
+    listen on 0.0.0.0, docs/solid.md); the ranks reach each other through shared memory."""
+    from fluid_openfoam import launch
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    ranks.run_dir = tmp_path
+    ranks.start()
+    try:
+        pids = [ranks.proc.pid] + launch.descendants(ranks.proc.pid)
+        assert len(pids) == 3                              # the launcher and its 2 ranks
+        out = subprocess.run(["ss", "-H", "-l", "-t", "-u", "-n", "-p"], capture_output=True, text=True).stdout
+        assert [ln for ln in out.splitlines() if any(f"pid={q}," in ln for q in pids)] == []
+    finally:
+        ranks.finish()

@@ -118,3 +118,14 @@ def test_coupled_relaxation_stops_with_the_error_the_geometric_sequence_allows()
     assert steady.limits[0] == 1e-2 and steady.limits[1] == 1e-2
     v = steady.values["d"]
     assert steady.limits[-1] == pytest.approx(min(1e-2, max(1e-9, 0.1 * abs(v[-2] - v[-3]) / abs(v[-2]))))
+
+
+def test_fsi1_steady_case_validates():
+    # the case bench-fsi1 runs (cases/turek_hron/fsi1_steady.toml): valid, with the damped flag
+    from pathlib import Path
+
+    from coupler import config as cfg
+    case = cfg.load(Path(__file__).resolve().parents[1] / "cases" / "turek_hron" / "fsi1_steady.toml")
+    solid = case.participants["solid"].params
+    assert solid["time"]["scheme"] == "generalized_alpha" and solid["time"]["rho_inf"] == 0.0
+    assert case.run.dt == 0.1

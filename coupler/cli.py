@@ -148,7 +148,7 @@ def resume_hint(args, rd: RunDir | None) -> str:
 
 def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> str:
     """Build and run (resumed from the directory's state with ``--resume``); the summary line."""
-    from .case import build
+    from .case import abort_all, build
 
     point = resume.load_point(rd.path) if args.resume else None
     if point is not None:
@@ -159,7 +159,11 @@ def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> s
     t0 = time.perf_counter()
     run = build(case, progress=lines, output_dir=rd.path, history=False if args.no_history else None,
                 resume=point, on_participant=interrupts.watch)
-    add_observers(run, rd.path, point, bar)
+    try:
+        add_observers(run, rd.path, point, bar)
+    except BaseException as exc:      # the participants are started: end them (case.py abort_all)
+        abort_all(run.participants, f"set-up failed: {type(exc).__name__}: {exc}")
+        raise
     run.execute()
     t = run.timing
     wall = time.perf_counter() - t0

@@ -69,7 +69,13 @@ class InterfaceOutput(Observer):
         self.path = Path(path)
         self.points = np.asarray(points, float)
         self.getters = getters
-        kept = read_steps(self.path, resume_t) if resume_t is not None and self.path.is_file() else []
+        kept = []
+        if resume_t is not None and self.path.is_file():
+            try:
+                kept = read_steps(self.path, resume_t)
+            except Exception as exc:     # meshio's ReadError, a broken HDF5 file, a missing step
+                raise OutputError(self.path, None, RuntimeError(f"cannot read the earlier steps to resume: {exc}")) \
+                    from exc
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._open()

@@ -71,3 +71,36 @@ def test_quiet_prints_neither(tmp_path):
     rc, out = in_terminal(command(tmp_path / "run", "--quiet"))
     assert rc == 0
     assert not LINE.search(out) and b"s/window" not in out and b"done: 20 windows" in out
+
+
+def study_file(tmp_path: Path) -> Path:
+    """A study of the tube (1 ms, 10 windows per scene), everything under tmp_path: the
+    reference, the base case and two limits (4 runs)."""
+    path = tmp_path / "study.toml"
+    path.write_text(f'''case = "{CASE}"
+output_dir = "{tmp_path / 'runs'}"
+results = "{tmp_path / 'results'}"
+quantities = ["watch:mid"]
+[set]
+"run.end_time" = "1 ms"
+"run.watch" = [{{ name = "mid", data = "displacement", point = [0.025, 0.0, 0.0] }}]
+[[vary]]
+key = "coupling.convergence[*].limit"
+values = [1e-3, 1e-5]
+[reference]
+"coupling.convergence[*].limit" = 1e-10
+''')
+    return path
+
+
+def test_study_bar_in_a_terminal_and_lines_in_a_pipe(tmp_path):
+    cmd = [sys.executable, "-m", "coupler", "study", str(study_file(tmp_path)), "--no-plot"]
+    rc, out = in_terminal(cmd)
+    assert rc == 0, out.decode(errors="replace")
+    last = next(f for f in reversed(out.split(b"\r")) if b" scenes" in f and b"|" in f)
+    assert b"100%" in last and b"4/4 scenes" in last and b"s/scene" in last
+    assert out.count(b"[ref]") == 1 and b"[3/3]" in out          # the rows, printed above the bar
+    res = subprocess.run(cmd, capture_output=True, env=env(), cwd=ROOT, timeout=120)   # done: found again
+    assert res.returncode == 0, res.stderr.decode()
+    assert b"\r" not in res.stdout and b"scenes [" not in res.stdout
+    assert res.stdout.count(b"[ref]") == 1 and all(b"[%d/3]" % i in res.stdout for i in (1, 2, 3))

@@ -128,3 +128,12 @@ def test_report_on_a_run_that_stopped_early(tmp_path, capsys):
 def test_report_without_history_names_the_file(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
     assert str(tmp_path / "history.h5") in capsys.readouterr().err
+
+
+def test_resume_with_a_broken_series_names_the_file(tmp_path, capsys):
+    case = tube_file(tmp_path)
+    out = tmp_path / "run"
+    assert run(case, out, "--windows", "10") == 0
+    (out / FILE).write_text("<Xdmf")
+    assert run(case, out, "--resume") == 4
+    assert f"{out / FILE}: before the first window: cannot write: cannot read the earlier steps" in capsys.readouterr().err

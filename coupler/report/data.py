@@ -33,6 +33,7 @@ class RunData:
     watch: dict = field(default_factory=dict)
     status: str | None = None
     limits: dict = field(default_factory=dict)
+    watched: dict = field(default_factory=dict)     # watch name -> its data's name (case file)
 
 
 def load(run_dir: str | Path) -> RunData:
@@ -49,9 +50,11 @@ def load(run_dir: str | Path) -> RunData:
     accepted = set(np.asarray(windows.get("index", []), int).tolist())
     its = h.get("iterations", {})
     keep = np.isin(np.asarray(its.get("window", []), int), list(accepted))
+    case = read_case(h.get("attrs", {}).get("case"), path)
     return RunData(path, windows, filter_rows(its, keep), h.get("attrs", {}),
                    [str(w) for w in np.atleast_1d(h.get("warnings", []))], read_watch(path),
-                   read_status(path / MARKER), read_limits(h.get("attrs", {}).get("case"), path))
+                   read_status(path / MARKER), limits(case),
+                   {w.get("name"): w.get("data") for w in case.get("run", {}).get("watch", [])})
 
 
 def filter_rows(group: dict, keep: np.ndarray) -> dict:
@@ -79,18 +82,29 @@ def read_status(marker: Path) -> str | None:
         return None
 
 
-def read_limits(case: str | None, run_dir: Path) -> dict:
-    """measure key ``<data>:<type>:<i>`` -> limit of the case file's [[coupling.convergence]]
-    (empty when the case file is gone or unreadable: the report goes on without the lines)."""
+def read_case(case: str | None, run_dir: Path) -> dict:
+    """The run's case file as a TOML tree (empty when it is gone or unreadable: the report goes
+    on without the limits and units it gives)."""
     if not case:
         return {}
     p = Path(case)
     for cand in (p, Path.cwd() / p, run_dir / p):
         try:
-            conv = tomllib.loads(cand.read_text()).get("coupling", {}).get("convergence", [])
-            break
+            return tomllib.loads(cand.read_text())
         except (OSError, ValueError):
             continue
-    else:
-        return {}
+    return {}
+
+
+def limits(case: dict) -> dict:
+    """measure key ``<data>:<type>:<i>`` -> limit of the case's [[coupling.convergence]]."""
+    conv = case.get("coupling", {}).get("convergence", [])
     return {f"{c.get('data')}:{c.get('type')}:{i}": float(c["limit"]) for i, c in enumerate(conv) if "limit" in c}
+
+
+UNITS = {"displacement": "m", "force": "N", "pressure": "Pa", "traction": "Pa", "velocity": "m/s"}
+
+
+def unit(data: str | None) -> str | None:
+    """The SI unit of a coupled data field by its usual name (None when the name says none)."""
+    return UNITS.get((data or "").lower())

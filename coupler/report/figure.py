@@ -8,8 +8,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 
-from .data import RunData
+from .data import RunData, unit
 
 
 def pyplot():
@@ -31,6 +32,7 @@ def iterations_panel(ax, run: RunData) -> None:
         bad = ~np.asarray(w["converged"], bool)
         if bad.any():
             ax.plot(index[bad], it[bad], "rx", label="accepted unconverged")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("window")
     ax.set_ylabel("coupling iterations [-]")
     ax.set_title("iterations per window")
@@ -65,6 +67,7 @@ def residual_panel(ax, run: RunData) -> None:
             ax.axhline(limit, color="k", ls=":", lw=0.8)
             ax.annotate(f"limit {key} = {limit:g}", (0.02, limit), xycoords=("axes fraction", "data"),
                         fontsize=6, va="bottom")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("iteration in the window")
     ax.set_ylabel(kind)
     ax.set_title("convergence of the windows with the most iterations")
@@ -86,8 +89,9 @@ def time_panel(ax, split: dict) -> None:
 
 def watch_panel(ax, run: RunData) -> None:
     """Every non-constant column of every watch CSV against time."""
-    drawn = 0
+    drawn, units = 0, set()
     for stem, cols in run.watch.items():
+        units.add(unit(run.watched.get(stem.removeprefix("watch_"))))
         t = cols.get("time")
         for c, v in cols.items():
             if c == "time" or t is None or len(v) == 0 or np.ptp(v) == 0:
@@ -95,7 +99,8 @@ def watch_panel(ax, run: RunData) -> None:
             ax.plot(t, v, label=f"{stem.removeprefix('watch_')}: {c}")
             drawn += 1
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("watched value [data units]")
+    only = units.pop() if len(units) == 1 else None
+    ax.set_ylabel(f"watched value [{only or 'data units'}]")
     ax.set_title("watched quantities")
     if drawn:
         ax.legend(fontsize=7)

@@ -12,15 +12,14 @@ the project's Python environment.
 
 import os
 
-from paraview.simple import (ADIOS2VTXReader, GetActiveViewOrCreate, GetAnimationScene, OpenFOAMReader,
-                             Render, ResetCamera, Show, WarpByVector, XDMFReader)
+from paraview.simple import (ADIOS2VTXReader, ColorBy, GetActiveViewOrCreate, GetAnimationScene,
+                             OpenFOAMReader, Render, ResetCamera, Show, WarpByVector, XDMFReader)
 
 RUN = os.path.join(os.getcwd(), "build", "runs", "perpendicular_flap")
 
 view = GetActiveViewOrCreate("RenderView")
 fluid = OpenFOAMReader(registrationName="fluid", FileName=os.path.join(RUN, "fluid", "fluid.foam"))
-shown = Show(fluid, view)
-shown.ColorArrayName = ["CELLS", "U"]
+ColorBy(Show(fluid, view), ("CELLS", "U", "Magnitude"))
 solid = ADIOS2VTXReader(registrationName="solid", FileName=os.path.join(RUN, "solid", "displacement.bp"))
 Show(WarpByVector(registrationName="solid deformed", Input=solid, Vectors=["POINTS", "u_n"]), view)
 interface = XDMFReader(registrationName="interface", FileNames=[os.path.join(RUN, "interface.xdmf")])

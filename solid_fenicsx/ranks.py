@@ -56,6 +56,7 @@ class WallOnRanks(Participant):
         self._dir: Path | None = None
         self._resume: tuple[float, int] | None = None
         self._meshes: dict[str, InterfaceMesh] = {}
+        self._solving = False                # solve sent, its reply not read yet
         self._write = next(iter(self.writes))
 
     @property
@@ -175,8 +176,10 @@ class WallOnRanks(Participant):
 
     def solve_begin(self, window: Window, inputs) -> None:
         self._send("solve", window, dict(inputs or {}))
+        self._solving = True
 
     def solve_end(self):
+        self._solving = False
         return self._reply("solve", self.solve_timeout)
 
     def save_state(self) -> None:
@@ -197,6 +200,9 @@ class WallOnRanks(Participant):
             self.kill()
             return
         try:
+            if self._solving:                 # an abort between solve_begin and solve_end
+                self._solving = False
+                self._reply("solve", GRACE_S)
             self._call(name, *args, timeout=GRACE_S)
             self.proc.wait(timeout=GRACE_S)
             launch.forget(self.proc)

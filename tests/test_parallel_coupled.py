@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import numpy as np
@@ -100,13 +101,14 @@ WALL = {"mesh": {"kind": "rectangle", "x0": [-0.05, 0.0], "x1": [0.05, 1.0], "nx
         "dt": DT, "degree": 2}
 
 
-def drive(p, windows: int = 4) -> list[np.ndarray]:
-    """Windows as an implicit scheme calls them: save, an iterate with half the load, restore,
-    the final iterate, accept (the load: per-vertex forces varying in time)."""
+def drive(p, windows: int = 4, first: int = 1) -> list[np.ndarray]:
+    """Windows ``first`` .. ``windows`` as an implicit scheme calls them: save, an iterate with
+    half the load, restore, the final iterate, accept (the load: per-vertex forces varying in
+    time); every second window is a write window."""
     n = next(iter(p.start().values())).size
     out = []
-    for k in range(1, windows + 1):
-        w = Window(k, (k - 1) * DT, DT)
+    for k in range(first, windows + 1):
+        w = Window(k, (k - 1) * DT, DT, write=k % 2 == 0)
         f = np.zeros((n, 3))
         f[:, 0], f[:, 1] = 60.0 * np.sin(7.0 * w.t_end) / n, 20.0 * np.cos(3.0 * w.t_end) / n
         p.save_state()
@@ -119,8 +121,15 @@ def drive(p, windows: int = 4) -> list[np.ndarray]:
     return out
 
 
-def rank_processes() -> list[int]:
-    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _is_rank(p)]
+def rank_processes(within_s: float = 2.0) -> list[int]:
+    """The wall's rank processes still alive ``within_s`` after the call (SIGKILL is delivered
+    by the kernel, not at the instant kill() returns; the fluid's tests allow 2 s likewise)."""
+    t0 = time.monotonic()
+    while True:
+        alive = [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _is_rank(p)]
+        if not alive or time.monotonic() - t0 > within_s:
+            return alive
+        time.sleep(0.05)
 
 
 def _is_rank(proc: Path) -> bool:
@@ -153,6 +162,29 @@ def test_wall_on_two_ranks_gives_the_serial_displacements_and_leaves_nothing_run
     assert ranks.proc.returncode == 0 and not Path(f"/proc/{pid}").exists()
     assert rank_processes() == []
     assert ranks._dir is None
+
+
+@pytest.mark.dolfinx
+def test_wall_on_two_ranks_resumes(tmp_path):
+    """A resumed 2-rank wall continues from its restart file: the round trip is exact
+    (docs/solid.md, Restart) and the 2-rank solve repeats to round-off (1.5e-15 of the largest
+    displacement measured there between two uninterrupted 2-rank runs): 1e-12."""
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    full = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    full.run_dir = tmp_path
+    reference = drive(full, 4)
+    full.finish()
+    resumed = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    resumed.run_dir = tmp_path
+    resumed.resume_at(2 * DT, 2)
+    again = drive(resumed, 4, first=3)
+    resumed.finish()
+    scale = max(np.abs(d).max() for d in reference)
+    assert max(np.abs(a - b).max() for a, b in zip(reference[2:], again)) < 1e-12 * scale
+    missing = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    missing.run_dir = tmp_path / "elsewhere"
+    with pytest.raises(ParticipantError, match="no restart file for window 2"):
+        missing.resume_at(2 * DT, 2)
 
 
 @pytest.mark.dolfinx
@@ -229,3 +261,18 @@ def test_the_solid_ranks_and_their_launcher_listen_on_no_port(tmp_path):
         assert [ln for ln in out.splitlines() if any(f"pid={q}," in ln for q in pids)] == []
     finally:
         ranks.finish()
+
+
+@pytest.mark.dolfinx
+def test_an_abort_during_a_solve_ends_every_rank(tmp_path):
+    """abort() between solve_begin and solve_end (a parallel scheme whose other participant
+    failed): the pending reply is read, the ranks stop and exit 0."""
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    ranks.run_dir = tmp_path
+    n = next(iter(ranks.start().values())).size
+    ranks.save_state()
+    ranks.solve_begin(Window(1, 0.0, DT), {"Force": np.ones((n, 3)) / n})
+    ranks.abort("the fluid failed")
+    assert ranks.proc.returncode == 0
+    assert rank_processes() == []

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import tomllib
 from functools import partial
 from pathlib import Path
 
@@ -36,6 +37,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rho-inf", type=float, default=0.8,
                     help="solid: generalised-alpha spectral radius at infinity (1: no numerical damping)")
     ap.add_argument("--name", default="fsi3", help="output names: build/bench/<name>.json and <name>.csv")
+    ap.add_argument("--flap-solvers", action="store_true",
+                    help="the fluid's solver and PIMPLE tables of fsi1_steady.toml (the flap's measured "
+                         "settings) instead of the generator's (relTol 0)")
     ap.add_argument("--analyse-only", action="store_true",
                     help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
     ap.add_argument("--collect", nargs="+", metavar="NAME",
@@ -48,12 +52,14 @@ def main(argv=None) -> int:
     dt = args.dt
     failure = None
     if not args.analyse_only:
+        fluid = {"generator_params": {"variant": "FSI3", "level": args.level},
+                 **(flap_solvers() if args.flap_solvers else {})}
         case = bench_tools.scene(HERE / "case.toml", out, {
             "title": "Turek-Hron FSI3",
             "run": {"write_interval": 1000},
             "coupling": {"max_iterations": 50},
             "participants": {
-                "fluid": {"generator_params": {"variant": "FSI3", "level": args.level}},
+                "fluid": fluid,
                 "solid": {"materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
                           "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}},
             end=args.end, dt=dt)
@@ -63,6 +69,12 @@ def main(argv=None) -> int:
             failure = f"{type(err).__name__}: {err}"
             print(f"the run stopped: {failure}", file=sys.stderr)
     return analyse(out, args, failure)
+
+
+def flap_solvers() -> dict:
+    """The fluid's [solvers] and [pimple] tables of fsi1_steady.toml (the flap's measured ones)."""
+    fluid = tomllib.loads((HERE / "fsi1_steady.toml").read_text())["participants"]["fluid"]
+    return {"solvers": runner.Replace(fluid["solvers"]), "pimple": runner.Replace(fluid["pimple"])}
 
 
 def collect(names: list[str]) -> int:

@@ -114,6 +114,9 @@ class WallOnRanks(Participant):
                        PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
             cmd = rank_command(self.n_procs, [sys.executable, "-m", "solid_fenicsx.rank_worker",
                                               str(self._dir / "solid.sock")])
+            if shutil.which(cmd[0]) is None:
+                raise ParticipantError(f"{self.name}: n_procs = {self.n_procs} needs the MPI launcher {cmd[0]!r}, "
+                                       "which is not there (the venv's mpiexec.gforker, or FSI_SOLID_MPIEXEC)")
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             self.proc = launch.spawn(cmd, self.log_path, Path.cwd(), env)
             self.conn = self._accept(server, token)

@@ -276,3 +276,12 @@ def test_an_abort_during_a_solve_ends_every_rank(tmp_path):
     ranks.abort("the fluid failed")
     assert ranks.proc.returncode == 0
     assert rank_processes() == []
+
+
+def test_a_missing_launcher_is_named(tmp_path, monkeypatch):
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    monkeypatch.setenv("FSI_SOLID_MPIEXEC", str(tmp_path / "no-mpiexec"))
+    ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
+    ranks.run_dir = tmp_path
+    with pytest.raises(ParticipantError, match=r"n_procs = 2 needs the MPI launcher .*no-mpiexec"):
+        ranks.start()

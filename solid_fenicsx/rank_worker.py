@@ -24,19 +24,36 @@ import time
 import traceback
 from multiprocessing.connection import Connection
 
-from .mpi import MPI
-
 LAST = ("finish", "abort")     # commands after which the ranks exit
 TAG = 77                       # the tag of the commands rank 0 passes on
 IDLE_S = 5e-4                  # s between two probes of a waiting rank
+CHECK_S = 1.0                  # s between two checks that the coupler is alive, while waiting
+
+
+def coupler_alive() -> bool:
+    """The coupler's process (``FSI_SOLID_COUPLER_PID``, set by ranks.py) still runs."""
+    try:
+        os.kill(int(os.environ.get("FSI_SOLID_COUPLER_PID", "0")), 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, ValueError):
+        pass
+    return True
 
 
 def die_with_parent() -> None:
-    """SIGKILL this rank when its launcher (mpiexec) dies, and now if it already has."""
-    parent = os.getppid()
+    """SIGKILL this rank when its launcher (mpiexec) dies (``PR_SET_PDEATHSIG``), and exit now
+    if the coupler died before that was set (the launcher then went with it: measured, a
+    coupler SIGKILLed while the ranks still imported MPI left them running without this)."""
     ctypes.CDLL(None).prctl(1, signal.SIGKILL, 0, 0, 0)      # PR_SET_PDEATHSIG
-    if os.getppid() != parent:
+    if os.getppid() == 1 or not coupler_alive():
         os._exit(1)
+
+
+if __name__ == "__main__":
+    die_with_parent()          # first, before MPI's import (a second or more under load)
+
+from .mpi import MPI  # noqa: E402
 
 
 def connect(address: str) -> Connection:
@@ -78,8 +95,13 @@ def next_command(conn: Connection | None, comm):
         for r in range(1, comm.size):
             comm.send(msg, dest=r, tag=TAG)
         return msg
+    checked = time.monotonic()
     while not comm.iprobe(source=0, tag=TAG):
         time.sleep(IDLE_S)
+        if time.monotonic() - checked > CHECK_S:
+            if not coupler_alive():          # rank 0 and the launcher are gone too
+                os._exit(1)
+            checked = time.monotonic()
     return comm.recv(source=0, tag=TAG)
 
 
@@ -101,7 +123,6 @@ def serve(conn: Connection | None, comm) -> None:
 
 
 def main(argv: list[str]) -> int:
-    die_with_parent()
     comm = MPI.COMM_WORLD
     conn = connect(argv[1]) if comm.rank == 0 else None
     try:

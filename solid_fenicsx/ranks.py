@@ -110,7 +110,7 @@ class WallOnRanks(Participant):
         server = self._listen()
         try:
             token = secrets.token_hex(16)
-            env = dict(os.environ, FSI_SOLID_TOKEN=token,
+            env = dict(os.environ, FSI_SOLID_TOKEN=token, FSI_SOLID_COUPLER_PID=str(os.getpid()),
                        PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep))
             cmd = rank_command(self.n_procs, [sys.executable, "-m", "solid_fenicsx.rank_worker",
                                               str(self._dir / "solid.sock")])

@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -121,26 +123,38 @@ def drive(p, windows: int = 4, first: int = 1) -> list[np.ndarray]:
     return out
 
 
-def rank_processes(within_s: float = 2.0) -> list[int]:
-    """The wall's rank processes still alive ``within_s`` after the call (SIGKILL is delivered
-    by the kernel, not at the instant kill() returns; the fluid's tests allow 2 s likewise)."""
+MARK = "FSI_TEST_MARK"
+
+
+def rank_processes(mark: Path, within_s: float = 2.0) -> list[int]:
+    """This test's wall ranks and their launcher (their environment carries
+    ``FSI_TEST_MARK=<mark>``: other test runs may have ranks of their own) still alive ``within_s`` after the call (SIGKILL is
+    delivered by the kernel, not at the instant kill() returns; the fluid's tests allow 2 s)."""
     t0 = time.monotonic()
     while True:
-        alive = [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _is_rank(p)]
+        alive = [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit() and _is_rank(p, mark)]
         if not alive or time.monotonic() - t0 > within_s:
             return alive
         time.sleep(0.05)
 
 
-def _is_rank(proc: Path) -> bool:
+def _is_rank(proc: Path, mark: Path) -> bool:
     try:
-        return b"solid_fenicsx.rank_worker" in (proc / "cmdline").read_bytes()
+        return (b"solid_fenicsx.rank_worker" in (proc / "cmdline").read_bytes()
+                and f"{MARK}={mark}".encode() in (proc / "environ").read_bytes().split(b"\0"))
     except OSError:
         return False
 
 
+@pytest.fixture
+def marked(tmp_path, monkeypatch):
+    """The ranks this test starts carry ``FSI_TEST_MARK=<tmp_path>`` in their environment."""
+    monkeypatch.setenv(MARK, str(tmp_path))
+    return tmp_path
+
+
 @pytest.mark.dolfinx
-def test_wall_on_two_ranks_gives_the_serial_displacements_and_leaves_nothing_running(tmp_path):
+def test_wall_on_two_ranks_gives_the_serial_displacements_and_leaves_nothing_running(marked, tmp_path):
     """The proxy runs the same wall on 2 ranks: the same interface points in the same order
     (input node order, docs/solid.md) and the serial displacements to the round-off of a
     backward-stable LU on another partition (a relative eps * cond; this 2 x 12 P2 operator,
@@ -160,7 +174,7 @@ def test_wall_on_two_ranks_gives_the_serial_displacements_and_leaves_nothing_run
     pid = ranks.proc.pid
     ranks.finish()
     assert ranks.proc.returncode == 0 and not Path(f"/proc/{pid}").exists()
-    assert rank_processes() == []
+    assert rank_processes(tmp_path) == []
     assert ranks._dir is None
 
 
@@ -188,7 +202,7 @@ def test_wall_on_two_ranks_resumes(tmp_path):
 
 
 @pytest.mark.dolfinx
-def test_a_rank_error_names_the_wall_and_kill_ends_every_rank(tmp_path):
+def test_a_rank_error_names_the_wall_and_kill_ends_every_rank(marked, tmp_path):
     from solid_fenicsx.participant import FenicsxWallParticipant
     ranks = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
     ranks.run_dir = tmp_path
@@ -196,12 +210,12 @@ def test_a_rank_error_names_the_wall_and_kill_ends_every_rank(tmp_path):
     with pytest.raises(ParticipantError, match=r"FEniCSx wall on 2 ranks\): restore_state failed on a rank: "
                                                r"rank 0: RuntimeError: solid: restore_state\(\) before save_state\(\)"):
         ranks.restore_state()
-    assert rank_processes() == []          # the error killed the ranks
+    assert rank_processes(tmp_path) == []          # the error killed the ranks
     again = FenicsxWallParticipant.from_config(dict(WALL, n_procs=2))
     again.run_dir = tmp_path
     again.start()
     again.kill()
-    assert rank_processes() == []
+    assert rank_processes(tmp_path) == []
 
 
 def test_solid_ranks_are_checked_in_the_case_file():
@@ -264,7 +278,7 @@ def test_the_solid_ranks_and_their_launcher_listen_on_no_port(tmp_path):
 
 
 @pytest.mark.dolfinx
-def test_an_abort_during_a_solve_ends_every_rank(tmp_path):
+def test_an_abort_during_a_solve_ends_every_rank(marked, tmp_path):
     """abort() between solve_begin and solve_end (a parallel scheme whose other participant
     failed): the pending reply is read, the ranks stop and exit 0."""
     from solid_fenicsx.participant import FenicsxWallParticipant
@@ -275,7 +289,7 @@ def test_an_abort_during_a_solve_ends_every_rank(tmp_path):
     ranks.solve_begin(Window(1, 0.0, DT), {"Force": np.ones((n, 3)) / n})
     ranks.abort("the fluid failed")
     assert ranks.proc.returncode == 0
-    assert rank_processes() == []
+    assert rank_processes(tmp_path) == []
 
 
 def test_a_missing_launcher_is_named(tmp_path, monkeypatch):
@@ -285,3 +299,37 @@ def test_a_missing_launcher_is_named(tmp_path, monkeypatch):
     ranks.run_dir = tmp_path
     with pytest.raises(ParticipantError, match=r"n_procs = 2 needs the MPI launcher .*no-mpiexec"):
         ranks.start()
+
+
+@pytest.mark.openfoam
+@pytest.mark.dolfinx
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, delay", [(signal.SIGINT, 1.0), (signal.SIGKILL, 0.0), (signal.SIGKILL, 1.0)])
+def test_no_rank_outlives_the_coupler(marked, tmp_path, sig, delay):
+    """`python -m coupler run` on the flap with the solid on 2 ranks, signalled ``delay`` s after
+    the ranks appear (0: while they still import MPI): SIGINT stops the run (participants
+    aborted, rc 130); SIGKILL runs no code of the coupler (the launcher's PR_SET_PDEATHSIG, then
+    each rank's, or a rank's check that the coupler is alive); no rank is left either way."""
+    if not ADAPTER_LIB.exists():
+        pytest.skip("adapter not built (make setup)")
+    text = FLAP.read_text()
+    for old, new in (('output_dir = "build/runs/perpendicular_flap"', f'output_dir = "{tmp_path}/out"'),
+                     ('work_dir = "build/runs/perpendicular_flap/fluid"', f'work_dir = "{tmp_path}/out/fluid"'),
+                     ('type = "fenicsx-wall"', 'type = "fenicsx-wall"\nn_procs = 2')):
+        assert old in text
+        text = text.replace(old, new)
+    case = tmp_path / "case.toml"
+    case.write_text(text)
+    coupler = subprocess.Popen([sys.executable, "-m", "coupler", "run", str(case), "--quiet"], cwd=ROOT,
+                               env={**os.environ, "PYTHONPATH": str(ROOT)}, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    t0 = time.monotonic()
+    while len(rank_processes(tmp_path, within_s=0.0)) < 3 and time.monotonic() - t0 < 60 and coupler.poll() is None:
+        time.sleep(0.05)
+    assert len(rank_processes(tmp_path, within_s=0.0)) == 3      # mpiexec.gforker and its 2 ranks
+    time.sleep(delay)
+    coupler.send_signal(sig)
+    out, _ = coupler.communicate(timeout=60)
+    assert coupler.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL), out
+    assert rank_processes(tmp_path) == [], out

@@ -102,8 +102,11 @@ class WallOnRanks(Participant):
                 continue
             client.setblocking(True)
             conn = Connection(client.detach())
-            if conn.poll(5.0) and secrets.compare_digest(conn.recv_bytes(4096), token.encode()):
-                return conn
+            try:
+                if conn.poll(5.0) and secrets.compare_digest(conn.recv_bytes(4096), token.encode()):
+                    return conn
+            except (EOFError, OSError):       # closed, or a first message over 4096 bytes
+                pass
             conn.close()                      # not our rank 0: dropped, the wait goes on
 
     def _launch(self) -> None:

@@ -333,3 +333,41 @@ def test_no_rank_outlives_the_coupler(marked, tmp_path, sig, delay):
     out, _ = coupler.communicate(timeout=60)
     assert coupler.returncode == (130 if sig == signal.SIGINT else -signal.SIGKILL), out
     assert rank_processes(tmp_path) == [], out
+
+
+@pytest.mark.dolfinx
+def test_a_connection_without_the_run_token_is_dropped():
+    """The wall's link admits only the peer whose first message is the run's token; another
+    one (wrong token, or more than 4096 bytes) is closed and the wait goes on."""
+    import socket
+    import threading
+    import types
+    from multiprocessing.connection import Connection
+    from solid_fenicsx.participant import FenicsxWallParticipant
+    from solid_fenicsx.ranks import WallOnRanks
+    ranks = WallOnRanks(FenicsxWallParticipant(config=dict(WALL)), 2)
+    server = ranks._listen()
+    ranks.proc = types.SimpleNamespace(poll=lambda: None)      # a launcher that runs
+    path = str(ranks._dir / "solid.sock")
+
+    def peer(first: bytes) -> Connection:
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        s.connect(path)
+        c = Connection(s.detach())
+        c.send_bytes(first)
+        return c
+    got = []
+    waiter = threading.Thread(target=lambda: got.append(ranks._accept(server, "secret")))
+    waiter.start()
+    try:
+        wrong, big, right = peer(b"0" * 32), peer(b"x" * 5000), peer(b"secret")
+        waiter.join(timeout=30)
+        conn, = got
+        conn.send(("hello", ()))
+        assert right.recv() == ("hello", ())
+        for dropped in (wrong, big):
+            with pytest.raises((EOFError, ConnectionResetError)):   # closed (reset: data unread)
+                dropped.recv_bytes()
+    finally:
+        server.close()
+        ranks._close()

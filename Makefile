@@ -93,11 +93,13 @@ stress-flap: setup
 	$(PY) -m cases.perpendicular_flap.bench_stress
 
 # coupled runs on several ranks (a few minutes): the flap's fluid on 2 ranks against serial, the cost
-# of one interface exchange at 1e4 / 1e5 points, the 3-D tube's strong scaling (build/bench/scaling.json)
+# of one interface exchange at 1e4 / 1e5 points, how the solid's ranks wait, the 3-D tube's strong
+# scaling (build/bench/scaling.json)
 .PHONY: bench-scaling
 bench-scaling: setup
 	$(PY) -m cases.perpendicular_flap.bench_ranks
 	$(PY) -m cases.checks.exchange
+	$(PY) -m cases.checks.rank_wait
 	$(PY) -m cases.elastic_tube_3d.bench_scaling
 
 bench-valve2d: setup

@@ -89,7 +89,8 @@ class Session:
 def next_command(conn: Connection | None, comm):
     """Rank 0 reads the coupler's next command and sends it to every rank. The other ranks wait
     for it sleeping (a probe every IDLE_S), not in a blocking MPI call: MPICH busy-polls, and a
-    rank spinning while the fluid solves takes a core from it (2 cores here)."""
+    rank spinning while the fluid solves takes a core from it (2 cores here; measured by
+    cases/checks/rank_wait.py: 0.62 s of CPU per 1 s wait in bcast, 0.031 s probing)."""
     if comm.rank == 0:
         msg = conn.recv()
         for r in range(1, comm.size):

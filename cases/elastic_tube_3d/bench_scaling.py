@@ -24,6 +24,7 @@ Writes build/bench/scaling.json and prints the table.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import os
 import shutil
 import time
@@ -95,7 +96,8 @@ def main(argv=None) -> dict:
             "fluid_share", "solid_share", "coupler_share", "other_share", "displacement_vs_serial",
             "load_before", "load_after"]
     runner.print_table(rows, cols)
-    data = {"case": str(CASE.relative_to(runner.ROOT)), "cpus": os.cpu_count(),
+    data = {"case": str(CASE.relative_to(runner.ROOT)), "case_sha256": hashlib.sha256(CASE.read_bytes()).hexdigest(),
+            "cpus": os.cpu_count(),
             "note": "a shared machine: the load average (1 min) is beside each run; not quiet-machine timings",
             "rows": rows}
     print(f"wrote {runner.write_json('scaling', data)}")

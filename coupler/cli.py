@@ -30,7 +30,7 @@ import numpy as np
 
 from . import config as cfg
 from . import plugins, resume
-from .interrupts import Interrupts, exit_code
+from .interrupts import Interrupts, PendingInterrupt, exit_code
 from .observers import OutputError, ProgressBar, bar_width
 from .participant import ParticipantError
 from .run_dir import RunDir, RunDirError, check_writable, earlier_run
@@ -161,6 +161,8 @@ def execute(case: cfg.CaseConfig, args, rd: RunDir, interrupts: Interrupts) -> s
                 resume=point, on_participant=interrupts.watch)
     try:
         add_observers(run, rd.path, point, bar)
+        run.scheme.observers.insert(0, PendingInterrupt(interrupts))
+        interrupts.raise_pending()
     except BaseException as exc:      # the participants are started: end them (case.py abort_all)
         abort_all(run.participants, f"set-up failed: {type(exc).__name__}: {exc}")
         raise

@@ -62,11 +62,23 @@ class Interrupts:
         self.echo = echo or (lambda line: print(line, file=sys.stderr, flush=True))
         self.participants: list = []
         self.received = 0
+        self.pending: int | None = None
         self._previous: dict = {}
 
     def watch(self, participant) -> None:
-        """Kill ``participant`` too if a second signal comes."""
+        """Kill ``participant`` too if a second signal comes; a first signal that was swallowed
+        is raised now (:meth:`raise_pending`)."""
         self.participants.append(participant)
+        self.raise_pending()
+
+    def raise_pending(self) -> None:
+        """Raise the first signal again if it was received: Python swallows an exception raised
+        in a callback, a finaliser or a weakref callback ('Exception ignored in ...'), and a
+        Ctrl-C landing there during the set-up's imports would otherwise be lost (the run went on
+        to rc 0). Called when a participant is constructed and before every window; once the
+        first :class:`Interrupted` has reached the command's handler, nothing calls it again."""
+        if self.pending is not None:
+            raise Interrupted(self.pending)
 
     def __enter__(self) -> "Interrupts":
         if threading.current_thread() is threading.main_thread():
@@ -74,7 +86,8 @@ class Interrupts:
                 self._previous[s] = signal.signal(s, self._handle)
             if EARLY:                       # a signal before this point that was swallowed
                 self.received = 1
-                raise Interrupted(EARLY.pop(0))
+                self.pending = EARLY.pop(0)
+                raise Interrupted(self.pending)
         return self
 
     def __exit__(self, *exc) -> None:
@@ -86,6 +99,7 @@ class Interrupts:
         """First signal: raise; second: force; a third during the kill: exit at once."""
         self.received += 1
         if self.received == 1:
+            self.pending = signum
             raise Interrupted(signum)
         if self.received > 2:      # a third one while the participants are being killed
             os._exit(128 + signum)
@@ -102,3 +116,14 @@ class Interrupts:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(128 + signum)
+
+
+class PendingInterrupt:
+    """Observer (coupler/observers.py): before every window, a first signal that was swallowed
+    is raised (:meth:`Interrupts.raise_pending`), so the scheme aborts its participants."""
+
+    def __init__(self, interrupts: Interrupts):
+        self.interrupts = interrupts
+
+    def window_started(self, scheme, window) -> None:
+        self.interrupts.raise_pending()

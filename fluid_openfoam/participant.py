@@ -188,7 +188,7 @@ class OpenFOAMParticipant(Participant):
 
     def _prepare_case(self) -> None:
         """The case on disk as this start needs it: generated (or resumed), its initial folder
-        marked complete, pointed at this run's link."""
+        marked complete, an empty ``<case>.foam`` marker for ParaView, pointed at this run's link."""
         if self.generator is not None and self.resume is None:
             self._generate()
         if not ADAPTER_LIB.exists():
@@ -206,6 +206,7 @@ class OpenFOAMParticipant(Participant):
                 if stale.name != "0":
                     shutil.rmtree(stale)
             restart.mark_start(self.case_dir, self.n_procs)
+        (self.case_dir / f"{self.case_dir.name}.foam").touch()     # what ParaView's reader opens
         self.link = Link(self.address, alive=self._alive, allow_remote=self.allow_remote,
                          timeout=self.connect_timeout)
         set_link(self.case_dir, address=f'"{self.link.address}"', token=f'"{self.link.token}"',

@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import sys
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -15,6 +16,8 @@ import numpy as np
 
 from coupler import case as case_runner
 from coupler import config as cfg
+from coupler.cli import terminal
+from coupler.observers import ProgressBar
 
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "build" / "bench"
@@ -67,11 +70,16 @@ class Result:
 def run(case: cfg.CaseConfig, observers=(), progress=None) -> Result:
     """Build and run ``case``; ``observers`` are factories ``f(run) -> observer`` (an observer
     class taking the run is one: they need the started participants' meshes). The observers
-    they made are ``Result.observers``, in the same order."""
+    they made are ``Result.observers``, in the same order. In a terminal a bench's run shows
+    the command line's progress bar (coupler/observers.py ``ProgressBar``), named by its output
+    folder; in a log or a pipe nothing is added."""
     t0 = time.perf_counter()
     r = case_runner.build(case, progress=progress)
     made = [f(r) for f in observers]
     r.scheme.observers.extend(made)
+    if progress is None and terminal() and case.run.progress:
+        r.scheme.observers.append(ProgressBar(case.run.windows, r.first_window, file=sys.stdout,
+                                              desc=f"{Path(case.run.output_dir).name}: "))
     t1 = time.perf_counter()
     r.execute()
     loop = time.perf_counter() - t1

@@ -104,3 +104,27 @@ def test_study_bar_in_a_terminal_and_lines_in_a_pipe(tmp_path):
     assert res.returncode == 0, res.stderr.decode()
     assert b"\r" not in res.stdout and b"scenes [" not in res.stdout
     assert res.stdout.count(b"[ref]") == 1 and all(b"[%d/3]" % i in res.stdout for i in (1, 2, 3))
+
+
+BENCH_SNIPPET = """
+import sys
+from cases import runner
+case = runner.load(sys.argv[1], {{"run": {{"end_time": 0.002, "output_dir": sys.argv[2]}}}})
+res = runner.run(case)
+print("iterations", sum(res.iterations))
+"""
+
+
+@pytest.mark.parametrize("tty", [True, False])
+def test_a_bench_run_shows_the_bar_only_in_a_terminal(tmp_path, tty):
+    """cases/runner.py ``run`` (what every bench calls): the bar named by the output folder in a
+    terminal, nothing of it in a pipe (a bench's log keeps its own lines)."""
+    cmd = [sys.executable, "-c", BENCH_SNIPPET.format(), str(CASE), str(tmp_path / "bench_scene")]
+    if tty:
+        rc, out = in_terminal(cmd)
+    else:
+        res = subprocess.run(cmd, capture_output=True, env=env(), cwd=ROOT, timeout=120)
+        rc, out = res.returncode, res.stdout
+    assert rc == 0, out.decode(errors="replace")
+    assert (b"bench_scene: " in out and b"20/20 windows" in out) is tty
+    assert (b"\r" in out) is tty and b"iterations " in out

@@ -17,7 +17,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
 .PHONY: help setup test test-fast run check-fluid check-coupler check-solid check-mesh-motion clean \
-        bench-flap bench-fsi1 bench-fsi3 bench-tube stress-flap bench-valve2d bench-valve3d \
+        bench-flap bench-fsi1 bench-fsi3 bench-tube bench-tube-dt stress-flap bench-valve2d bench-valve3d \
         bench-arch bench-arch-coarse bench-arch-pulsatile
 
 help:
@@ -25,7 +25,7 @@ help:
 	@echo "make run          the main job: default case end to end, with a plot"
 	@echo "make test         the test suite (what CI runs)"
 	@echo "make check-fluid | check-coupler | check-solid | check-mesh-motion"
-	@echo "make bench-flap | bench-fsi1 | bench-fsi3 | bench-tube | stress-flap | bench-valve2d | bench-valve3d | bench-arch | bench-arch-coarse | bench-arch-pulsatile"
+	@echo "make bench-flap | bench-fsi1 | bench-fsi3 | bench-tube | bench-tube-dt | stress-flap | bench-valve2d | bench-valve3d | bench-arch | bench-arch-coarse | bench-arch-pulsatile"
 
 MOTION_LIB := $(if $(wildcard mesh_motion/openfoam/Make/files),$(B)/lib/libfsiMeshMotion.so)
 
@@ -88,6 +88,9 @@ bench-fsi3: setup
 
 bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench
+
+bench-tube-dt: setup
+	$(PY) -m cases.elastic_tube_3d.bench_dt
 
 stress-flap: setup
 	$(PY) -m cases.perpendicular_flap.bench_stress

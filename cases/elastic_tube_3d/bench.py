@@ -1,146 +1,95 @@
-"""`make bench-tube`: the pressure wave in the 3-D flexible tube (docs/references.md section 2).
+"""`make bench-tube`: the pressure wave in the 3-D flexible tube (docs/references.md section 2)
+with the case file's defaults (acceleration, coupling tolerance, fluid settings, time schemes).
 
-Runs (all 100 windows of 1e-4 s unless stated):
-  iqn-ils at fluid levels 0.75, 1, 1.5 (dt 1e-4) and level 1 at dt 5e-5: run time against error
-  aitken at level 1 (``--aitken-windows``, default 100)
-Measured from the wall's inner surface (the solid's wet vertices): the radial displacement at
-mid-length ur_mid(t), and the wave speed from the travelling front: the times at which the
-circumferential mean of u_r at stations z = 10 ... 40 mm first reaches half the static Lame
-value (0.1208 mm / 2), fitted by a straight line z(t). Compared with Moens-Korteweg
-c0 = sqrt(E h / (2 rho_f R)) = 5.48 m/s.
+Runs case.toml once (level 1, 100 windows of 1e-4 s) and measures the IQN iterations per window
+(goal of issue 15: at most 4.5 at a relative tolerance of 1e-5), the peak of u_r at mid-length,
+its time and the wave speed (cases/elastic_tube_3d/wall_measures.py). The time-step study
+(`make bench-tube-dt`, cases/elastic_tube_3d/bench_dt.py, build/bench/tube_dt.json) gives the
+Richardson-extrapolated values and observed orders; this bench reads them and states how far the
+default run's values are from them (goal of issue 16: within 3 %). Without tube_dt.json those
+fields are null and the bench says so.
 
-Writes build/bench/tube.json (peak_ur_mid, peak_time, wave_speed, iters_aitken, iters_iqnils,
-the table rows), build/bench/tube.csv (time, ur_mid of the level-1 IQN-ILS run) and
-build/bench/tube.png (ur_mid(t) and error against run time).
+Writes build/bench/tube.json, build/bench/tube.csv (time, ur_mid) and build/bench/tube.png.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import json
 import sys
-from pathlib import Path
-
-import numpy as np
+import tomllib
 
 from cases import bench_tools, runner
-from coupler.observers import Observer
 
-HERE = Path(__file__).resolve().parent
-E, NU, H, R, RHO_F = 3e5, 0.3, 0.001, 0.005, 1000.0
-C_MK = math.sqrt(E * H / (2 * RHO_F * R))
-UR_STATIC = 0.1208e-3
-STATIONS = np.linspace(0.01, 0.04, 7)
+from .bench_dt import QUANTITIES, WITHIN
+from .wall_measures import C_MK, HERE, UR_STATIC, run_case
+
+GOAL_ITERS = 4.5
 
 
-class RadialWall(Observer):
-    """Circumferential mean of u_r on the inner wall at axial stations, every window."""
-
-    def __init__(self, run):
-        pts = run.meshes["solid"]["solid_wet"].points
-        r = np.hypot(pts[:, 0], pts[:, 1])
-        self.er = np.column_stack([pts[:, 0] / r, pts[:, 1] / r])
-        z = pts[:, 2]
-        zs = np.unique(np.round(z, 9))
-        self.rings = {s: np.abs(z - zs[np.argmin(np.abs(zs - s))]) < 1e-9 for s in list(STATIONS) + [0.025]}
-        self.t, self.ur = [], []
-
-    def window_accepted(self, scheme, window, record):
-        u = scheme.data["Displacement"].value
-        ur = (u[:, :2] * self.er).sum(axis=1)
-        self.t.append(window.t_end)
-        self.ur.append({s: float(ur[m].mean()) for s, m in self.rings.items()})
+def defaults() -> dict:
+    """What the default run uses: the coupling's acceleration, measures and predictor, the fluid's
+    solvers / pimple tables and generator parameters, the solid's time scheme."""
+    raw = tomllib.loads((HERE / "case.toml").read_text())
+    c, f = raw["coupling"], raw["participants"]["fluid"]
+    return {"acceleration": c.get("acceleration"), "convergence": c.get("convergence"),
+            "predictor": c.get("predictor"), "fluid_solvers": f.get("solvers", {}), "fluid_pimple": f.get("pimple", {}),
+            "fluid_generator_params": f.get("generator_params", {}),
+            "solid_time": raw["participants"]["solid"].get("time")}
 
 
-def wave_speed(t: np.ndarray, rows: list[dict]) -> float:
-    arrivals = []
-    for s in STATIONS:
-        u = np.array([r[s] for r in rows])
-        i = np.flatnonzero(u >= 0.5 * UR_STATIC)
-        if len(i) == 0 or i[0] == 0:
-            continue
-        k = i[0]  # linear interpolation of the crossing
-        tc = t[k - 1] + (0.5 * UR_STATIC - u[k - 1]) / (u[k] - u[k - 1]) * (t[k] - t[k - 1])
-        arrivals.append((s, tc))
-    if len(arrivals) < 3:
-        return float("nan")
-    z, tc = np.array(arrivals).T
-    return float(np.polyfit(tc, z, 1)[0])
-
-
-def run_one(acc: str, level: float, dt: float, windows: int) -> dict:
-    out = bench_tools.RUNS / f"tube_{acc}_l{level:g}_dt{dt:g}"
-    accel = ({"type": "iqn-ils", "initial_relaxation": 0.01, "reuse": 8, "filter": "QR2", "filter_limit": 1e-2}
-             if acc == "iqn-ils" else {"type": "aitken", "initial_relaxation": 0.01})
-    case = bench_tools.scene(HERE / "case.toml", out, {
-        "coupling": {"acceleration": runner.Replace(accel)},
-        "participants": {"fluid": {"generator_params": {"level": level}}}}, end=windows * dt, dt=dt)
-    res = runner.run(case, observers=[RadialWall])
-    w = res.observers[0]
-    t = np.array(w.t)
-    mid = np.array([r[0.025] for r in w.ur])
-    k = int(np.argmax(mid))
-    c = wave_speed(t, w.ur)
-    return {"accelerator": acc, "level": level, "dt": dt, "windows": windows,
-            "iters_mean": res.iters_mean, "iters_max": res.iters_max, "wall_s": res.wall_s, "loop_s": res.loop_s,
-            "peak_ur_mid": float(mid[k]), "peak_time": float(t[k]), "wave_speed": c,
-            "err_wave_speed": abs(c - C_MK) / C_MK if math.isfinite(c) else None,
-            "time_split_s": res.times, "series": {"time": t, "ur_mid": mid}}
+def against_dt_study(row: dict) -> dict:
+    """The dt study's extrapolations and this run's errors against them (None without it)."""
+    path = bench_tools.BENCH / "tube_dt.json"
+    if not path.is_file():
+        print(f"no {path}: run `make bench-tube-dt` for the extrapolated values", flush=True)
+        return {"peak_ur_mid_extrapolated": None, "observed_order_dt": None}
+    dt = json.loads(path.read_text())
+    out = {k: dt[k] for k in dt if k.endswith("_extrapolated") or k.startswith("observed_order")}
+    out.update(dt_study=str(path), dt_study_cheapest_dt=dt["cheapest_dt_within_3pct"],
+               dt_study_cheapest_wall_s=dt["cheapest_wall_s"])
+    for q in QUANTITIES:
+        ref = dt[f"{q}_extrapolated"]
+        err = abs(row[q] - ref) / abs(ref) if ref else None
+        out[f"err_{q}_vs_extrapolated"] = err
+        out[f"{q}_within_3pct"] = err is not None and err <= WITHIN
+    return out
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--levels", type=float, nargs="+", default=[0.75, 1.0, 1.5])
     ap.add_argument("--windows", type=int, default=100)
-    ap.add_argument("--aitken-windows", type=int, default=100)
-    ap.add_argument("--no-small-dt", action="store_true")
     args = ap.parse_args(argv)
-    rows = []
-    for lev in args.levels:
-        print(f"-- iqn-ils level {lev:g}", flush=True)
-        rows.append(run_one("iqn-ils", lev, 1e-4, args.windows))
-    if not args.no_small_dt:
-        print("-- iqn-ils level 1, dt 5e-5", flush=True)
-        rows.append(run_one("iqn-ils", 1.0, 5e-5, 2 * args.windows))
-    if args.aitken_windows:
-        print("-- aitken level 1", flush=True)
-        rows.append(run_one("aitken", 1.0, 1e-4, args.aitken_windows))
-    main_row = next(r for r in rows if r["accelerator"] == "iqn-ils" and r["level"] == 1.0 and r["dt"] == 1e-4)
-    finest = max((r for r in rows if r["accelerator"] == "iqn-ils"), key=lambda r: (r["level"], -r["dt"]))
-    for r in rows:
-        r["err_peak_vs_finest"] = abs(r["peak_ur_mid"] - finest["peak_ur_mid"]) / abs(finest["peak_ur_mid"])
-    cols = ["accelerator", "level", "dt", "windows", "iters_mean", "iters_max", "wall_s", "loop_s",
-            "peak_ur_mid", "peak_time", "wave_speed", "err_wave_speed", "err_peak_vs_finest"]
-    runner.print_table(rows, cols)
-    print(f"Moens-Korteweg c0 = {C_MK:.3f} m/s; static Lame u_r = {UR_STATIC * 1e3:.4f} mm")
-    ait = [r for r in rows if r["accelerator"] == "aitken"]
-    out = {"peak_ur_mid": main_row["peak_ur_mid"], "peak_time": main_row["peak_time"],
-           "wave_speed": main_row["wave_speed"], "moens_korteweg": C_MK,
-           "iters_iqnils": main_row["iters_mean"], "iters_aitken": ait[0]["iters_mean"] if ait else None,
-           "rows": [{k: v for k, v in r.items() if k != "series"} for r in rows]}
-    runner.write_csv("tube", main_row["series"])
+    dt = 1e-4
+    print(f"-- case.toml, level 1, {args.windows} windows of {dt:g} s", flush=True)
+    row = run_case("tube_default", dt, args.windows * dt)
+    cols = ["dt", "windows", "iters_mean", "iters_max", "wall_s", "loop_s", "peak_ur_mid", "peak_time", "wave_speed"]
+    runner.print_table([row], cols)
+    out = {"iters_per_window": row["iters_mean"], "iters_max": row["iters_max"],
+           "iters_goal": GOAL_ITERS, "iters_goal_met": row["iters_mean"] <= GOAL_ITERS,
+           "wall_s": row["wall_s"], "loop_s": row["loop_s"], "time_split_s": row["time_split_s"],
+           "peak_ur_mid": row["peak_ur_mid"], "peak_time": row["peak_time"], "wave_speed": row["wave_speed"],
+           "moens_korteweg": C_MK, "static_lame": UR_STATIC, "defaults": defaults()}
+    out.update(against_dt_study(row))
+    for k in sorted(out):
+        if k.startswith("err_") or k.endswith("_extrapolated") or k.startswith("observed_order"):
+            print(f"{k}: {out[k]}")
+    print(f"IQN iterations per window {row['iters_mean']:.2f} (goal <= {GOAL_ITERS}); "
+          f"Moens-Korteweg c0 = {C_MK:.3f} m/s; static Lame u_r = {UR_STATIC * 1e3:.4f} mm")
+    runner.write_csv("tube", row["series"])
     p = runner.write_json("tube", out)
-    plot(rows, bench_tools.BENCH / "tube.png")
+    plot(row, bench_tools.BENCH / "tube.png")
     print(f"wrote {p}, {bench_tools.BENCH / 'tube.csv'}, {bench_tools.BENCH / 'tube.png'}")
     return 0
 
 
-def plot(rows: list[dict], path: Path) -> None:
-    fig, (a, b) = bench_tools.pyplot().subplots(1, 2, figsize=(11, 4))
-    for r in rows:
-        a.plot(r["series"]["time"] * 1e3, r["series"]["ur_mid"] * 1e3,
-               label=f"{r['accelerator']} level {r['level']:g} dt {r['dt']:g}")
+def plot(row: dict, path) -> None:
+    fig, a = bench_tools.pyplot().subplots(1, 1, figsize=(6, 4))
+    a.plot(row["series"]["time"] * 1e3, row["series"]["ur_mid"] * 1e3, label="case.toml")
     a.axhline(UR_STATIC * 1e3, color="k", lw=0.5, ls="--", label="static Lame")
     a.set_xlabel("t [ms]")
     a.set_ylabel("u_r at mid-length [mm]")
     a.legend(fontsize=7)
-    iq = [r for r in rows if r["accelerator"] == "iqn-ils" and r["err_wave_speed"] is not None]
-    b.loglog([r["loop_s"] for r in iq], [max(r["err_wave_speed"], 1e-4) for r in iq], "o-", label="wave speed vs Moens-Korteweg")
-    b.loglog([r["loop_s"] for r in iq], [max(r["err_peak_vs_finest"], 1e-4) for r in iq], "s-", label="peak u_r vs finest run")
-    b.set_xlabel("wall time of the time loop [s]")
-    b.set_ylabel("relative error")
-    b.legend(fontsize=7)
-    b.grid(alpha=0.3, which="both")
     bench_tools.save_figure(fig, path)
 
 

@@ -42,7 +42,7 @@ scheme = "serial-implicit"
 participants = ["fluid", "wall"]
 max_iterations = 200
 on_max_iterations = "error"
-predictor = "linear"
+predictor = "{predictor}"
 [[coupling.convergence]]
 type = "absolute"
 data = "displacement"
@@ -83,13 +83,14 @@ DISP_LIMIT, P_LIMIT = 1e-13, 1e-6
 
 
 def tube_case(dt: float, end: float, fluid: str = "bdf2", wall: str = "newmark", n_cells: int = 100,
-              stab_dt: float = 1e-4) -> cfg.CaseConfig:
+              stab_dt: float = 1e-4, predictor: str = "linear") -> cfg.CaseConfig:
     """The coupled tube at window size ``dt`` to ``end`` (a whole number of windows)."""
     windows = int(round(end / dt))
     if abs(windows * dt - end) > 1e-9 * end:
         raise ValueError(f"end = {end} is not a whole number of windows of {dt}")
     text = CASE.format(windows=windows, dt=repr(dt), n_cells=n_cells, fluid=fluid, wall=wall,
-                       stab_dt=repr(stab_dt), disp_limit=DISP_LIMIT, p_limit=P_LIMIT)
+                       stab_dt=repr(stab_dt), disp_limit=DISP_LIMIT, p_limit=P_LIMIT,
+                       predictor=predictor)
     return cfg.loads(text, "<tube1d time order>")
 
 
@@ -141,10 +142,12 @@ def main(argv=None) -> int:
     ap.add_argument("--fluid", default="bdf2")
     ap.add_argument("--wall", default="newmark")
     ap.add_argument("--stab-dt", type=float, default=1e-4, help="0: the window size (dt-dependent)")
+    ap.add_argument("--predictor", default="linear", choices=("constant", "linear", "quadratic"))
     ap.add_argument("--out", default="build/bench/tube1d_order.json")
     a = ap.parse_args(argv)
-    res = study(a.dt, a.end, fluid=a.fluid, wall=a.wall, stab_dt=a.stab_dt)
-    print(f"fluid {a.fluid}, wall {a.wall}, stabilisation_dt {a.stab_dt:g}, displacement at t = {a.end:g} s")
+    res = study(a.dt, a.end, fluid=a.fluid, wall=a.wall, stab_dt=a.stab_dt, predictor=a.predictor)
+    print(f"fluid {a.fluid}, wall {a.wall}, stabilisation_dt {a.stab_dt:g}, predictor {a.predictor}, "
+          f"displacement at t = {a.end:g} s")
     print(f"{'dt':>10} {'max d [m]':>14} {'|d - d*|max':>12} {'it/window':>9} {'s':>6}")
     for r in res["rows"]:
         print(f"{r['dt']:10.3e} {r['max_displacement']:14.8e} {r['error_vs_extrapolated']:12.3e} "

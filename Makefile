@@ -18,7 +18,7 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 
 .PHONY: help setup test test-fast run check-fluid check-coupler check-solid check-mesh-motion clean \
         bench-flap bench-fsi1 bench-fsi3 bench-tube bench-tube-dt stress-flap bench-valve2d bench-valve3d \
-        bench-arch bench-arch-coarse bench-arch-pulsatile
+        bench-arch bench-arch-coarse bench-arch-pulsatile bench-time-order
 
 help:
 	@echo "make setup        install apt packages, OpenFOAM v1912 headers, the adapter, the venv"
@@ -67,6 +67,10 @@ check-fluid: setup
 
 check-coupler: setup
 	$(PY) -m coupler.checks
+
+# observed order in dt of the second-order coupled 1-D tube (build/bench/tube1d_order.json)
+bench-time-order: setup
+	$(PY) -m coupler.reference.tube1d_order
 
 check-solid: setup
 	$(PY) -m solid_fenicsx.checks

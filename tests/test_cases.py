@@ -51,12 +51,23 @@ def test_flap_force_balance_and_tip_regression(tmp_path):
     assert res.iters_max <= 8
 
 
+# The tube's meshes are symmetric under quarter turns, so the wall pressure's radial forces cancel
+# up to what is left unconverged: the fluid's linear solves (here 1e-12, no relative stop) and the
+# coupling's fixed point (here 1e-9 relative on the displacement). The fixed-point error has an
+# asymmetric part up to the limit, and the force's relative change is 100-170x the displacement's
+# on this case (docs/results/elastic_tube_3d.md), so net / gross < 170 x 1e-9 < 2e-7 (measured
+# 1.1e-11; the case file's own 1e-5 coupling limit gives 2.8e-6).
+TIGHT_SOLVES = {"participants": {"fluid": {"solvers": runner.Replace(
+    {f: {"tolerance": 1e-12, "rel_tol": 0.0} for f in ("p", "U", "cellDisplacement")})}},
+    "coupling": {"convergence": [{"type": "relative", "data": "Displacement", "limit": 1e-9}]}}
+
+
 def test_tube_force_balance_and_axisymmetry(tmp_path):
-    res, cap = _run("cases/elastic_tube_3d/case.toml", tmp_path, 3)
+    res, cap = _run("cases/elastic_tube_3d/case.toml", tmp_path, 3, TIGHT_SOLVES)
     f, s = np.array(cap.fluid_total), np.array(cap.solid_total)
     assert np.allclose(s, f, rtol=1e-9, atol=1e-9 * np.abs(f).max())
-    # the wall pressure's radial forces cancel around the tube (net below 1e-6 of their sum)
-    assert np.all(np.abs(f[:, :2]) < 1e-6 * np.array(cap.gross)[:, :2])
+    # the wall pressure's radial forces cancel around the tube (bound derived at TIGHT_SOLVES)
+    assert np.all(np.abs(f[:, :2]) < 2e-7 * np.array(cap.gross)[:, :2])
     run = cap.run
     pts = run.meshes["solid"]["solid_wet"].points
     r = np.hypot(pts[:, 0], pts[:, 1])

@@ -200,3 +200,37 @@ def test_gram_and_qr_solvers_agree_with_changing_weights():
             acc.end_window()
         runs[solver] = np.array(traj)
     np.testing.assert_allclose(runs["gram"], runs["qr"], rtol=1e-7, atol=1e-9)
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_iqnils_converged_columns_complete_the_secant_model(keep):
+    """A linear map with the same Jacobian in every window (b changes), n unknowns: the first
+    window runs n updates (n - 1 columns) and ends at x_n. With ``converged_columns`` the column of
+    that last iteration is kept too: n independent secant pairs determine the inverse Jacobian
+    exactly, so the next window's first update is the fixed point (to round-off); without it
+    the model has rank n - 1 and misses it (4e-3 relative here)."""
+    n = 5
+    rng = np.random.default_rng(3)
+    A = 1.5 * rng.standard_normal((n, n)) / math.sqrt(n)
+    acc = create("acceleration", "iqn-ils", initial_relaxation=0.1, reuse=2, filter="none",
+                 converged_columns=keep)
+    for w in range(2):
+        b = rng.standard_normal(n)
+        xs = np.linalg.solve(np.eye(n) - A, b)
+        acc.new_window()
+        x = np.zeros(n)
+        if w == 1:
+            x = x + acc.update(A @ x + b - x, x)
+            err = np.linalg.norm(x - xs) / np.linalg.norm(xs)
+            assert err <= 1e-9 if keep else err > 1e-6, err
+            break
+        for _ in range(n):
+            x = x + acc.update(A @ x + b - x, x)
+        acc.converged(A @ x + b - x, x)
+        acc.end_window()
+        assert acc._k == (n if keep else n - 1)
+
+
+def test_iqnils_converged_columns_must_be_a_bool():
+    with pytest.raises(ValueError, match="converged_columns must be true or false"):
+        create("acceleration", "iqn-ils", converged_columns="yes")

@@ -40,6 +40,10 @@ class Accelerator:
     def compute_update(self, r: np.ndarray, x: np.ndarray) -> np.ndarray:  # override
         raise NotImplementedError
 
+    def converged(self, r: np.ndarray, x: np.ndarray) -> None:  # override
+        """The window's last iteration converged with residual ``r`` at input ``x`` (no update
+        follows). Default: nothing is kept."""
+
     def end_window(self) -> None:
         pass
 

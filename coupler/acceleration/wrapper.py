@@ -73,6 +73,13 @@ class AcceleratedData:
         rv = self.concat(x_tilde) - xv
         return self.split(xv + self.acc.update(rv, xv))
 
+    def converged(self, x: dict[str, np.ndarray], x_tilde: dict[str, np.ndarray]) -> None:
+        """The window converged at input ``x`` with output ``x_tilde`` (no update follows)."""
+        if self._first:        # converged at the first iteration: no weights set, nothing to keep
+            return
+        xv = self.concat(x)
+        self.acc.converged(self.concat(x_tilde) - xv, xv)
+
     def end_window(self) -> None:
         self.acc.end_window()
 

@@ -263,6 +263,9 @@ class Scheme:
                 converged = self.converged(k, residuals)
             done = converged or k == self.max_iterations
             relaxation = None if done else self.accelerate(x)
+            if converged and self.accelerator is not None:
+                self.accelerator.converged({m: x[m] for m in self.accelerator.names},
+                                           {m: self.data[m].value for m in self.accelerator.names})
             self.notify("iteration_done", it_window, IterationRecord(k, norms, self.measures(), relaxation))
             if done:
                 return k, converged, norms

@@ -111,6 +111,7 @@ def test_coupled_relaxation_stops_with_the_error_the_geometric_sequence_allows()
     # the stop time from the closed form: the first n with (rho^(n-m) - rho^n) <= L s (1 - rho^n)
     n = next(n for n in range(windows + 1, 10_000)
              if rho**(n - windows) - rho**n <= L * s * (1 - rho**n))
+    # (within one window: the coupled values carry the coupling error, up to 1e-9 relative at the end)
     assert steady.t_reached == pytest.approx(n * dt, abs=1e-9 + dt * 1.01)
     # the run ended at the stop window, and wrote it
     assert solid.written == [round(steady.t_reached / dt)]

@@ -30,6 +30,7 @@ from .history import History
 from .observers import DataRecorder, Progress, Timing, WatchPoint
 from .run_dir import HISTORY, RECORD, STATE
 from .schemes.base import CoupledData, CouplingError, Scheme, iterated_names
+from .steady import steady_from_case
 from .timeouts import STARTUP_SOLVE_S, SolveTimeouts
 
 
@@ -227,6 +228,9 @@ def run_observers(case: cfg.CaseConfig, data: list[CoupledData], meshes: dict, p
                                 {n: writer_mesh(n) for n in case.run.record}, resume))
     if progress is not None and case.run.progress:
         obs.append(Progress(progress))
+    if case.run.steady is not None:
+        obs.append(steady_from_case(case.run.steady, {w.name: (w.data, writer_mesh(w.data), w.point)
+                                                      for w in case.run.watch}))
     obs.append(SolveTimeouts(parts.values(), case.run.solve_timeout, case.run.connect_timeout))
     obs.append(resuming.StateWriter(out_dir / STATE, resuming.fingerprint(case)))
     return obs

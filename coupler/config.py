@@ -39,6 +39,7 @@ class RunConfig:
     record: list = field(default_factory=list)   # data names recorded per window (data.h5)
     solve_timeout: float | None = None           # s; None: derived from the first windows (coupler/timeouts.py)
     connect_timeout: float | None = None         # s; None: each participant's own default
+    steady: dict | None = None                   # [run.steady] (coupler/steady.py), checked; None: march to the end
 
 
 @dataclass
@@ -138,6 +139,29 @@ def _finite_times(values: dict, where: Where) -> None:
             raise where.at(k).err(f"must be a finite time, got {values[k]!r}")
 
 
+def _steady_quantities(values: dict, where: Where) -> None:
+    for i, q in enumerate(values["quantities"]):
+        parts = q.split(".")
+        if not (len(parts) == 2 and parts[1] in "xyz" and len(parts[1]) == 1
+                or len(parts) == 3 and parts[1] == "total" and parts[2] in "xyz" and len(parts[2]) == 1):
+            raise where.at("quantities").at(i).err(
+                f"{q!r} is not '<watch point>.<x|y|z>' or '<data>.total.<x|y|z>'")
+    if values["coupling_min"] > values["coupling_max"]:
+        raise where.at("coupling_min").err("must not exceed coupling_max")
+
+
+STEADY = Table({
+    "quantities": Key(kind=list, items=Key(kind=str),
+                      doc="'<watch point>.<x|y|z>' (a [[run.watch]] name) or '<data>.total.<x|y|z>'"),
+    "limit": Key(kind=float, above=0.0, doc="relative change per second that counts as steady"),
+    "span": Key(unit="time", above=0.0, doc="the time the change is measured over"),
+    "t_min": Key(0.0, unit="time", low=0.0, doc="no stop before"),
+    "coupling_factor": Key(0.0, low=0.0, doc="coupling limits = factor x the last window's relative change (0: as given)"),
+    "coupling_min": Key(1e-6, above=0.0),
+    "coupling_max": Key(1e-3, above=0.0),
+}, rules=(_steady_quantities,))
+
+
 RUN = Table({
     "dt": Key(unit="time", above=0.0, doc="the window size"),
     "end_time": Key(None, unit="time"),
@@ -152,6 +176,7 @@ RUN = Table({
     "record": Key([], items=Key(kind=str)),
     "solve_timeout": Key(None, unit="time", above=0.0, doc="one participant solve's limit"),
     "connect_timeout": Key(None, unit="time", above=0.0, doc="a participant's limit to connect in start()"),
+    "steady": Key(None, table=STEADY, doc="stop at a steady state (coupler/steady.py)"),
 }, rules=(_finite_times,))
 
 COUPLING = Table({
@@ -250,7 +275,8 @@ def _run(raw: dict, where: Where) -> RunConfig:
         output_dir=r.get("output_dir", default_dir), history=r["history"], history_flush=r["history_flush"],
         write_interval=r["write_interval"], progress=r["progress"],
         watch=[WatchConfig(w["name"], w["data"], w["point"]) for w in r["watch"]],
-        record=r["record"], solve_timeout=r.get("solve_timeout"), connect_timeout=r.get("connect_timeout"))
+        record=r["record"], solve_timeout=r.get("solve_timeout"), connect_timeout=r.get("connect_timeout"),
+        steady=r.get("steady"))
 
 
 def _check_observed(run: RunConfig, names: list[str], where: Where) -> None:
@@ -263,6 +289,13 @@ def _check_observed(run: RunConfig, names: list[str], where: Where) -> None:
     for i, v in enumerate(run.record):
         if v not in names:
             raise where.at("record").at(i).err(f"{v!r} is not an exchanged data (exchanged: {exchanged})")
+    watched = [w.name for w in run.watch]
+    for i, q in enumerate((run.steady or {}).get("quantities", [])):
+        head = q.split(".")[0]
+        if head not in (names if ".total." in q else watched):
+            raise where.at("steady").at("quantities").at(i).err(
+                f"{head!r} is not a {'data' if '.total.' in q else '[[run.watch]] point'} of this case "
+                f"(data: {exchanged}; watch points: {', '.join(watched) or 'none'})")
 
 
 # -- [participants.<name>] ----------------------------------------------------------------------

@@ -32,6 +32,11 @@ A quantity is a callable ``f(scheme) -> float`` evaluated on the window's conver
 (:func:`data_at_point`, :func:`data_sum` build the usual ones). Components that are exactly
 zero (z in 2-D) should not be watched: their relative change is undefined (a zero |q| makes
 the criterion unmet).
+
+In a case file: ``[run.steady]`` (coupler/config.py) with ``quantities`` such as
+``["A.x", "A.y", "Force.total.x"]`` (a ``[[run.watch]]`` point's component, or a data's sum over
+the interface) and the keys of :class:`SteadyState`; :func:`steady_from_case` builds it. A
+resumed run measures the change again from its first window.
 """
 
 from __future__ import annotations
@@ -116,3 +121,20 @@ class SteadyState(Observer):
             v = np.array(vals)[inside]
             self.rates[name] = float(np.ptp(v) / (self.span * abs(v[-1]))) if v[-1] != 0.0 else math.inf
         return all(r <= self.limit for r in self.rates.values())
+
+
+def steady_from_case(table: dict, watch: dict) -> SteadyState:
+    """:class:`SteadyState` from a checked ``[run.steady]`` table; ``watch``: watch point name ->
+    (data, the data's writer-mesh points, the point)."""
+    quantities = {}
+    for q in table["quantities"]:
+        parts = q.split(".")
+        component = "xyz".index(parts[-1])
+        if len(parts) == 3:
+            quantities[q] = data_sum(parts[0], component)
+        else:
+            data, points, point = watch[parts[0]]
+            quantities[q] = data_at_point(data, points, point, component)
+    return SteadyState(quantities, limit=table["limit"], span=table["span"], t_min=table["t_min"],
+                       coupling_factor=table["coupling_factor"], coupling_min=table["coupling_min"],
+                       coupling_max=table["coupling_max"])

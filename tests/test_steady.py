@@ -3,6 +3,7 @@ a synthetic decaying signal (the stop time solves an equation exactly) and a cou
 first-order relaxation whose discrete solution is geometric (coupler/reference/relaxation.py)."""
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -130,3 +131,38 @@ def test_fsi1_steady_case_validates():
     solid = case.participants["solid"].params
     assert solid["time"]["scheme"] == "generalized_alpha" and solid["time"]["rho_inf"] == 0.0
     assert case.run.dt == 0.1
+
+
+TUBE = Path(__file__).resolve().parents[1] / "cases" / "tube1d" / "case.toml"
+
+
+def tube_with_steady(tmp_path, steady: dict, watch=True):
+    from cases import runner
+    over = {"run": {"output_dir": str(tmp_path / "run"), "history": False, "steady": steady}}
+    if watch:
+        over["run"]["watch"] = [{"name": "mid", "data": "displacement", "point": [0.025, 0.0, 0.0]}]
+    return runner, runner.load(TUBE, over)
+
+
+def test_a_case_file_steady_table_stops_the_run_where_the_criterion_says(tmp_path):
+    # [run.steady] with a limit no signal can exceed (1e9 per second): the criterion holds as
+    # soon as one span of windows is recorded, i.e. at the window ending at t0 + dt + span
+    # (test_no_stop_before_t_min_nor_before_one_span_of_history), here window 1 + 5 = 6 of 100
+    runner, case = tube_with_steady(tmp_path, {"quantities": ["mid.x", "pressure.total.x"], "limit": 1e9,
+                                           "span": "0.5 ms"})
+    res = runner.run(case)
+    assert len(res.iterations) == 6 and case.run.windows == 100
+
+
+@pytest.mark.parametrize("steady, key, words", [
+    ({"quantities": ["mid.w"], "limit": 1e-3, "span": 1.0}, "run.steady.quantities[0]", "is not '<watch point>"),
+    ({"quantities": ["nowhere.x"], "limit": 1e-3, "span": 1.0}, "run.steady.quantities[0]", "is not a [[run.watch]] point"),
+    ({"quantities": ["Force.total.x"], "limit": 1e-3, "span": 1.0}, "run.steady.quantities[0]", "is not a data"),
+    ({"quantities": ["mid.x"], "span": 1.0}, "run.steady.limit", "missing"),
+    ({"quantities": ["mid.x"], "limit": 1e-3, "span": 1.0, "coupling_min": 1e-2}, "run.steady.coupling_min", "must not exceed"),
+])
+def test_a_bad_steady_table_is_an_error_naming_the_key(tmp_path, steady, key, words):
+    from coupler import config as cfg
+    with pytest.raises(cfg.ConfigError) as exc:
+        tube_with_steady(tmp_path, steady)
+    assert key in str(exc.value) and words in str(exc.value), str(exc.value)

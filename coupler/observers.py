@@ -1,11 +1,14 @@
 """Observers of the time-window loop: everything a run records or shows, outside the algorithm.
 
-The scheme (coupler/schemes/base.py) emits five events to every object in
+The scheme (coupler/schemes/base.py) emits six events to every object in
 ``scheme.observers``, in this order::
 
     run_started(scheme)
       window_started(scheme, window)             once per window, before save_state
         iteration_done(scheme, window, record)   after every coupling iteration (IterationRecord)
+      window_converged(scheme, window)           after the last iteration, before accept(): an
+                                                 observer may set ``scheme.stop_reason`` (the
+                                                 window is then written and the run ends after it)
       window_accepted(scheme, window, record)    after accept() on every participant (WindowRecord)
     run_finished(scheme, error)                  error: the exception that stopped the run, or None
 

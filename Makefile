@@ -84,11 +84,13 @@ bench-flap: setup
 bench-fsi1: setup
 	$(PY) -m cases.turek_hron.bench_fsi1
 
-# FSI3 at two fluid levels (about 30 + 55 min on this machine), then build/bench/fsi3.json
+# FSI3 at fluid levels 1 and 2, dt 2e-3, the flap's fluid settings (measured: about 12 + 37 min
+# on this machine; docs/results/turek_hron.md), then build/bench/fsi3.json
+FSI3 := --dt 2e-3 --flap-solvers
 bench-fsi3: setup
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 --out build/runs/fsi3_l1 --name fsi3_l1
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 1.5 --out build/runs/fsi3_l1.5 --name fsi3_l1.5
-	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1 fsi3_l1.5
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 $(FSI3) --out build/runs/fsi3_l1_dt2e-3_flap --name fsi3_l1_dt2e-3_flap
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 2 $(FSI3) --out build/runs/fsi3_l2_dt2e-3_flap --name fsi3_l2_dt2e-3_flap
+	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1_dt2e-3_flap fsi3_l2_dt2e-3_flap
 
 bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench

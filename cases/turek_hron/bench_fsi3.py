@@ -40,6 +40,12 @@ def main(argv=None) -> int:
     ap.add_argument("--flap-solvers", action="store_true",
                     help="the fluid's solver and PIMPLE tables of fsi1_steady.toml (the flap's measured "
                          "settings) instead of the generator's (relTol 0)")
+    ap.add_argument("--outer", type=int, default=1,
+                    help="PIMPLE outer correctors per fluid solve (1: PISO mode, the convecting flux of the step before)")
+    ap.add_argument("--convection", default=None,
+                    help="the fluid's div(phi,U) scheme (default: the generator's 'Gauss linearUpwind grad(U)')")
+    ap.add_argument("--solid-cells", type=int, nargs=2, metavar=("NX", "NY"), default=None,
+                    help="the flag's P2 mesh, cells along and across (default: case.toml's 20 x 2)")
     ap.add_argument("--analyse-only", action="store_true",
                     help="no run: analyse what the run directory holds (a finished, stopped or killed run)")
     ap.add_argument("--collect", nargs="+", metavar="NAME",
@@ -52,16 +58,16 @@ def main(argv=None) -> int:
     dt = args.dt
     failure = None
     if not args.analyse_only:
-        fluid = {"generator_params": {"variant": "FSI3", "level": args.level},
-                 **(flap_solvers() if args.flap_solvers else {})}
+        fluid = fluid_table(args)
+        solid = {"materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
+                 "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}
+        if args.solid_cells:
+            solid["mesh"] = {"nx": args.solid_cells[0], "ny": args.solid_cells[1]}
         case = bench_tools.scene(HERE / "case.toml", out, {
             "title": "Turek-Hron FSI3",
             "run": {"write_interval": 1000},
             "coupling": {"max_iterations": 50},
-            "participants": {
-                "fluid": fluid,
-                "solid": {"materials": {"1": {"mu": 2.0e6, "nu": 0.4, "rho": 1000.0}},
-                          "time": runner.Replace({"scheme": "generalized_alpha", "rho_inf": args.rho_inf})}}},
+            "participants": {"fluid": fluid, "solid": solid}},
             end=args.end, dt=dt)
         try:                              # Loads writes loads.csv also when the run stops
             runner.run(case, observers=[partial(Loads, path=out / "loads.csv")])
@@ -69,6 +75,19 @@ def main(argv=None) -> int:
             failure = f"{type(err).__name__}: {err}"
             print(f"the run stopped: {failure}", file=sys.stderr)
     return analyse(out, args, failure)
+
+
+def fluid_table(args) -> dict:
+    """The fluid table's overrides: FSI3 at the level, the solver settings, outer correctors and
+    the convection scheme asked for."""
+    params = {"variant": "FSI3", "level": args.level}
+    if args.convection:
+        params["convection"] = args.convection
+    fluid = {"generator_params": params, **(flap_solvers() if args.flap_solvers else {})}
+    if args.outer > 1:
+        pimple = dict(fluid.get("pimple", {}))
+        fluid["pimple"] = runner.Replace({**pimple, "n_outer_correctors": args.outer})
+    return fluid
 
 
 def flap_solvers() -> dict:
@@ -139,6 +158,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
     p = runner.write_json(args.name, {
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
         "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
+        "outer": args.outer, "convection": args.convection, "solid_cells": args.solid_cells,
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})

@@ -7,8 +7,10 @@ reports the tip displacement there, the successive differences, the observed ord
 p = log2(d_k / d_(k+1)) and the Richardson-extrapolated tip (coupler/reference/tube1d_order.py
 has the formulas). Writes build/bench/flap_time_order_<ddt>_outer<N>.json.
 
-The inflow starts impulsively (10 m/s at t = 0): the solution is not smooth at t = 0, and an
-order measured at small t carries that start-up layer.
+The case's inflow starts impulsively (10 m/s at t = 0): the solution is not smooth at t = 0,
+and an order measured at small t carries that start-up layer. ``--ramp T`` ramps the inflow
+instead, 10 (1 - cos(pi t / T)) / 2 m/s for t < T (a uniformFixedValue table of 81 samples),
+so that the start is smooth.
 """
 
 from __future__ import annotations
@@ -18,19 +20,31 @@ import json
 import sys
 from pathlib import Path
 
+import math
+
 import numpy as np
 
 from cases import bench_tools, runner
 from coupler.reference.tube1d_order import observed_orders, richardson
+from fluid_openfoam.foam_dict import Raw
 
 from .bench import TIGHT_COUPLING, TIGHT_FLUID
 
 HERE = Path(__file__).resolve().parent
 
 
-def tip_at_end(dt: float, end: float, level: float, ddt: str, outer: int) -> dict:
-    out = bench_tools.RUNS / f"flap_order_{ddt}_outer{outer}_dt{dt:g}"
-    fluid = {"generator_params": {"level": level, "ddt": ddt}, **TIGHT_FLUID}
+def ramped_inlet(t_ramp: float, u_in: float = 10.0, samples: int = 81) -> dict:
+    """The inlet's U condition: u_in (1 - cos(pi t / t_ramp)) / 2 along x for t < t_ramp, then u_in."""
+    ts = np.linspace(0.0, t_ramp, samples)
+    rows = " ".join(f"({t:.8g} ({u_in * 0.5 * (1.0 - math.cos(math.pi * t / t_ramp)):.12g} 0 0))" for t in ts)
+    return {"type": "uniformFixedValue", "uniformValue": Raw(f"table ({rows} (1e6 ({u_in:g} 0 0)))"),
+            "value": Raw("uniform (0 0 0)")}
+
+
+def tip_at_end(dt: float, end: float, level: float, ddt: str, outer: int, ramp: float = 0.0) -> dict:
+    out = bench_tools.RUNS / f"flap_order_{ddt}_outer{outer}{f'_ramp{ramp:g}' if ramp else ''}_dt{dt:g}"
+    params = {"level": level, "ddt": ddt, **({"inlet_bc": ramped_inlet(ramp)} if ramp else {})}
+    fluid = {"generator_params": params, **TIGHT_FLUID}
     if outer > 1:              # PIMPLE outer correctors: the convecting flux iterated within the step
         fluid["pimple"] = {"n_outer_correctors": outer}
     over = {"participants": {"fluid": fluid,
@@ -51,8 +65,10 @@ def main(argv=None) -> int:
     ap.add_argument("--level", type=float, default=1)
     ap.add_argument("--ddt", default="backward", choices=("backward", "Euler"))
     ap.add_argument("--outer", type=int, default=1, help="PIMPLE outer correctors (1: the case's PISO mode)")
+    ap.add_argument("--ramp", type=float, default=0.0,
+                    help="ramp the inflow smoothly over this many seconds (0: the case's impulsive start)")
     a = ap.parse_args(argv)
-    rows = [tip_at_end(dt, a.end, a.level, a.ddt, a.outer) for dt in a.dt]
+    rows = [tip_at_end(dt, a.end, a.level, a.ddt, a.outer, a.ramp) for dt in a.dt]
     sols = [np.array([r["tip_x"]]) for r in rows]
     diffs, orders = observed_orders(sols)
     star = float(richardson(sols[-2], sols[-1], orders[-1])[0])
@@ -61,9 +77,9 @@ def main(argv=None) -> int:
     runner.print_table(rows, ["dt", "tip_x", "error_vs_extrapolated", "iters_mean", "wall_s"])
     print("differences", " ".join(f"{d:.3e}" for d in diffs), "; observed orders",
           " ".join(f"{p:.3f}" for p in orders), f"; extrapolated tip_x {star:.8e} m")
-    p = runner.write_json(f"flap_time_order_{a.ddt}_outer{a.outer}", {"end": a.end, "level": a.level, "ddt": a.ddt,
-                                                                       "outer": a.outer, "rows": rows,
-                                              "differences": diffs, "orders": orders, "tip_x_extrapolated": star})
+    name = f"flap_time_order_{a.ddt}_outer{a.outer}" + (f"_ramp{a.ramp:g}" if a.ramp else "")
+    p = runner.write_json(name, {"end": a.end, "level": a.level, "ddt": a.ddt, "outer": a.outer, "ramp": a.ramp,
+                                 "rows": rows, "differences": diffs, "orders": orders, "tip_x_extrapolated": star})
     print(f"wrote {p}")
     return 0
 

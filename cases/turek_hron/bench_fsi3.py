@@ -44,6 +44,13 @@ def main(argv=None) -> int:
                     help="PIMPLE outer correctors per fluid solve (1: PISO mode, the convecting flux of the step before)")
     ap.add_argument("--convection", default=None,
                     help="the fluid's div(phi,U) scheme (default: the generator's 'Gauss linearUpwind grad(U)')")
+    ap.add_argument("--limits", type=float, nargs="+", metavar="LIMIT", default=None,
+                    help="the coupling's relative limits on the displacement and the force (default: case.toml's "
+                         "1e-4 and 1e-4); one value: the displacement alone")
+    ap.add_argument("--scheme", default=None, choices=("parallel-implicit", "serial-implicit"),
+                    help="the coupling scheme (default: case.toml's parallel-implicit; serial: the fluid first, "
+                         "the displacement accelerated)")
+    ap.add_argument("--fluid-ranks", type=int, default=1, help="pimpleFoam's MPI ranks (the fluid table's n_procs)")
     ap.add_argument("--solid-cells", type=int, nargs=2, metavar=("NX", "NY"), default=None,
                     help="the flag's P2 mesh, cells along and across (default: case.toml's 20 x 2)")
     ap.add_argument("--analyse-only", action="store_true",
@@ -66,7 +73,7 @@ def main(argv=None) -> int:
         case = bench_tools.scene(HERE / "case.toml", out, {
             "title": "Turek-Hron FSI3",
             "run": {"write_interval": 1000},
-            "coupling": {"max_iterations": 50},
+            "coupling": coupling_table(args),
             "participants": {"fluid": fluid, "solid": solid}},
             end=args.end, dt=dt)
         try:                              # Loads writes loads.csv also when the run stops
@@ -77,6 +84,19 @@ def main(argv=None) -> int:
     return analyse(out, args, failure)
 
 
+def coupling_table(args) -> dict:
+    """The coupling table's overrides: 50 iterations at most, the scheme and the limits asked for."""
+    over = {"max_iterations": 50}
+    if args.limits:
+        if len(args.limits) > 2:
+            raise SystemExit("--limits: one value (the displacement) or two (the displacement and the force)")
+        over["convergence"] = [{"type": "relative", "data": d, "limit": v}
+                               for d, v in zip(("Displacement", "Force"), args.limits)]
+    if args.scheme:
+        over["scheme"] = args.scheme
+    return over
+
+
 def fluid_table(args) -> dict:
     """The fluid table's overrides: FSI3 at the level, the solver settings, outer correctors and
     the convection scheme asked for."""
@@ -84,6 +104,8 @@ def fluid_table(args) -> dict:
     if args.convection:
         params["convection"] = args.convection
     fluid = {"generator_params": params, **(flap_solvers() if args.flap_solvers else {})}
+    if args.fluid_ranks > 1:
+        fluid["n_procs"] = args.fluid_ranks
     if args.outer > 1:
         pimple = dict(fluid.get("pimple", {}))
         fluid["pimple"] = runner.Replace({**pimple, "n_outer_correctors": args.outer})
@@ -158,7 +180,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
     p = runner.write_json(args.name, {
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
         "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
-        "outer": args.outer, "convection": args.convection, "solid_cells": args.solid_cells,
+        "limits": args.limits, "outer": args.outer, "fluid_ranks": args.fluid_ranks, "convection": args.convection, "solid_cells": args.solid_cells,
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})

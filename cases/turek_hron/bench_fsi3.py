@@ -158,6 +158,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
     result, rows = {}, []
     for k in ("ux_mm", "uy_mm", "drag", "lift"):
         s = periodic_stats(t, series[k], t_from)
+        s["step_noise"] = step_noise(series[k][t >= t_from])
         ref_mean, ref_amp, ref_f = REF[k]
         s["reference"] = {"mean": ref_mean, "amplitude": ref_amp, "frequency": ref_f}
         if s["frequency"] is not None:
@@ -187,6 +188,14 @@ def analyse(out: Path, args, failure: str | None) -> int:
     plot(series, t_from, bench_tools.BENCH / f"{args.name}.png", f"Turek-Hron FSI3, level {args.level:g} ({ncell} cells)")
     print(f"wrote {p}, {bench_tools.BENCH / (args.name + '.csv')}, {bench_tools.BENCH / (args.name + '.png')}")
     return 0 if failure is None else 1
+
+
+def step_noise(y: np.ndarray) -> float:
+    """rms of the second difference y[i+1] - 2 y[i] + y[i-1] over the analysed span. A smooth
+    sinusoid of amplitude A and frequency f leaves A (2 pi f dt)^2 / sqrt(2): at dt 2e-3, 0.3 %
+    of A at 5.3 Hz (lift) and 1.3 % at 10.9 Hz (drag); a larger value is window-to-window noise,
+    e.g. the scatter of a load that the coupling limit leaves unconverged."""
+    return float(np.diff(y, 2).std()) if y.size > 2 else float("nan")
 
 
 def plot(series: dict, t_from: float, path: Path, title: str) -> None:

@@ -86,13 +86,13 @@ bench-fsi1: setup
 
 # FSI3 at fluid levels 1, 1.5 and 2: dt 2e-3, the flap's fluid settings with 2 PIMPLE outer
 # correctors, serial-implicit IQN-ILS on the displacement at relative 1e-6 (the measured choice:
-# docs/results/turek_hron.md), then build/bench/fsi3.json
+# docs/results/turek_hron.md; level 2 with the fluid on 2 ranks: 1.67x), then build/bench/fsi3.json
 FSI3 := --dt 2e-3 --flap-solvers --outer 2 --scheme serial-implicit --limits 1e-6
 bench-fsi3: setup
 	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 $(FSI3) --out build/runs/fsi3_l1_serial --name fsi3_l1_serial
 	$(PY) -m cases.turek_hron.bench_fsi3 --level 1.5 $(FSI3) --out build/runs/fsi3_l1.5_serial --name fsi3_l1.5_serial
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 2 $(FSI3) --out build/runs/fsi3_l2_serial --name fsi3_l2_serial
-	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1_serial fsi3_l1.5_serial fsi3_l2_serial
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 2 $(FSI3) --fluid-ranks 2 --out build/runs/fsi3_l2_serial_r2 --name fsi3_l2_serial_r2
+	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1_serial fsi3_l1.5_serial fsi3_l2_serial_r2
 
 bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench

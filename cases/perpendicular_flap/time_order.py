@@ -17,10 +17,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
-
-import math
 
 import numpy as np
 

@@ -42,8 +42,6 @@ def main(argv=None) -> int:
                          "settings) instead of the generator's (relTol 0)")
     ap.add_argument("--outer", type=int, default=1,
                     help="PIMPLE outer correctors per fluid solve (1: PISO mode, the convecting flux of the step before)")
-    ap.add_argument("--convection", default=None,
-                    help="the fluid's div(phi,U) scheme (default: the generator's 'Gauss linearUpwind grad(U)')")
     ap.add_argument("--limits", type=float, nargs="+", metavar="LIMIT", default=None,
                     help="the coupling's relative limits on the displacement and the force (default: case.toml's "
                          "1e-4 and 1e-4); one value: the displacement alone")
@@ -59,6 +57,8 @@ def main(argv=None) -> int:
                     help="no run: build/bench/fsi3.json from finished runs' <NAME>.json, coarse to fine "
                          "(top level: the finest; 'levels': all)")
     args = ap.parse_args(argv)
+    if args.limits and len(args.limits) > 2:
+        ap.error("--limits: one value (the displacement) or two (the displacement and the force)")
     if args.collect:
         return collect(args.collect)
     out = Path(args.out)
@@ -88,8 +88,6 @@ def coupling_table(args) -> dict:
     """The coupling table's overrides: 50 iterations at most, the scheme and the limits asked for."""
     over = {"max_iterations": 50}
     if args.limits:
-        if len(args.limits) > 2:
-            raise SystemExit("--limits: one value (the displacement) or two (the displacement and the force)")
         over["convergence"] = [{"type": "relative", "data": d, "limit": v}
                                for d, v in zip(("Displacement", "Force"), args.limits)]
     if args.scheme:
@@ -98,12 +96,10 @@ def coupling_table(args) -> dict:
 
 
 def fluid_table(args) -> dict:
-    """The fluid table's overrides: FSI3 at the level, the solver settings, outer correctors and
-    the convection scheme asked for."""
-    params = {"variant": "FSI3", "level": args.level}
-    if args.convection:
-        params["convection"] = args.convection
-    fluid = {"generator_params": params, **(flap_solvers() if args.flap_solvers else {})}
+    """The fluid table's overrides: FSI3 at the level, the solver settings, ranks and outer
+    correctors asked for."""
+    fluid = {"generator_params": {"variant": "FSI3", "level": args.level},
+             **(flap_solvers() if args.flap_solvers else {})}
     if args.fluid_ranks > 1:
         fluid["n_procs"] = args.fluid_ranks
     if args.outer > 1:
@@ -181,7 +177,8 @@ def analyse(out: Path, args, failure: str | None) -> int:
     p = runner.write_json(args.name, {
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
         "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
-        "limits": args.limits, "outer": args.outer, "fluid_ranks": args.fluid_ranks, "convection": args.convection, "solid_cells": args.solid_cells,
+        "limits": args.limits, "outer": args.outer, "fluid_ranks": args.fluid_ranks,
+        "solid_cells": args.solid_cells,
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),
         "iters_mean": float(iters.mean()), "iters_max": int(iters.max()), "wall_s": wall, "time_split_s": split})
@@ -191,7 +188,8 @@ def analyse(out: Path, args, failure: str | None) -> int:
 
 
 def step_noise(y: np.ndarray) -> float:
-    """rms of the second difference y[i+1] - 2 y[i] + y[i-1] over the analysed span. A smooth
+    """Standard deviation (rms about its mean, which is about 0 over whole periods) of the second
+    difference y[i+1] - 2 y[i] + y[i-1] over the analysed span. A smooth
     sinusoid of amplitude A and frequency f leaves A (2 pi f dt)^2 / sqrt(2): at dt 2e-3, 0.3 %
     of A at 5.3 Hz (lift) and 1.3 % at 10.9 Hz (drag); a larger value is window-to-window noise,
     e.g. the scatter of a load that the coupling limit leaves unconverged."""

@@ -17,7 +17,7 @@ from cases import bench_tools, runner
 from coupler.series import periodic_stats
 
 from .geometry import REFERENCE
-from .sampling import TABLE, Loads, against_reference, table_row
+from .sampling import P_SOLVERS, TABLE, Loads, against_reference, p_solver_table, table_row
 
 HERE = Path(__file__).resolve().parent
 REF = REFERENCE["CFD3"]
@@ -33,13 +33,16 @@ def main(argv=None) -> int:
     ap.add_argument("--end", type=float, default=6.0)
     ap.add_argument("--analyse", type=float, default=1.0, help="seconds at the end analysed")
     ap.add_argument("--outer", type=int, default=2, help="PIMPLE outer correctors")
+    ap.add_argument("--p-solver", choices=P_SOLVERS, default="PCG",
+                    help="the pressure's linear solver, cfd3.toml's tolerances kept (sampling.p_solver_table)")
     ap.add_argument("--out", default=None, help="run directory (default build/runs/<name>)")
     ap.add_argument("--name", default="cfd3", help="build/bench/<name>.json and .csv")
     args = ap.parse_args(argv)
     out = Path(args.out or bench_tools.RUNS / args.name)
     params = {"variant": "FSI3", "level": args.level, "boundary_layer": args.boundary_layer, "wake": args.wake}
     case = bench_tools.scene(HERE / "cfd3.toml", out, {"participants": {"fluid": {
-        "generator_params": params, "pimple": {"n_outer_correctors": args.outer}}}}, end=args.end, dt=args.dt)
+        "generator_params": params, "pimple": {"n_outer_correctors": args.outer},
+        "solvers": {"p": p_solver_table(args.p_solver)}}}}, end=args.end, dt=args.dt)
     res = runner.run(case, observers=[bench_tools.Keep(Loads, path=out / "loads.csv")])
     return report(out, args, res)
 
@@ -57,11 +60,11 @@ def report(out: Path, args, res) -> int:
     ncell = bench_tools.fluid_cells(out / "fluid")
     runner.print_table(rows, TABLE)
     print(f"CFD3 level {args.level:g}, boundary layer {args.boundary_layer:g}, wake {args.wake:g} ({ncell} cells), "
-          f"dt {args.dt:g}, {args.outer} outer correctors: wall {res.wall_s:.0f} s")
+          f"dt {args.dt:g}, {args.outer} outer correctors, p {args.p_solver}: wall {res.wall_s:.0f} s")
     runner.write_csv(args.name, {"time": t, "drag": ld["drag"], "lift": ld["lift"]})
     p = runner.write_json(args.name, {
         **result, "level": args.level, "boundary_layer": args.boundary_layer, "wake": args.wake, "dt": args.dt,
-        "outer": args.outer, "end_time": args.end, "analysed_from": t_from, "cells": ncell,
+        "outer": args.outer, "p_solver": args.p_solver, "end_time": args.end, "analysed_from": t_from, "cells": ncell,
         "lift_amplitude_previous_span": before.get("amplitude"), "wall_s": res.wall_s, "loop_s": res.loop_s})
     print(f"wrote {p}")
     return 0

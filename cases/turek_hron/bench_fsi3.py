@@ -22,7 +22,7 @@ from coupler.resume import load_point
 from coupler.series import periodic_stats
 
 from .geometry import REFERENCE
-from .sampling import TABLE, Loads, against_reference, table_row
+from .sampling import P_SOLVERS, TABLE, Loads, against_reference, p_solver_table, table_row
 
 HERE = Path(__file__).resolve().parent
 REF = REFERENCE["FSI3"]
@@ -41,6 +41,9 @@ def main(argv=None) -> int:
     ap.add_argument("--flap-solvers", action="store_true",
                     help="the fluid's solver and PIMPLE tables of fsi1_steady.toml (the flap's measured "
                          "settings) instead of the generator's (relTol 0)")
+    ap.add_argument("--p-solver", choices=P_SOLVERS, default=None,
+                    help="the pressure's linear solver with the chosen table's tolerances "
+                         "(default: the table's; sampling.p_solver_table)")
     ap.add_argument("--outer", type=int, default=1,
                     help="PIMPLE outer correctors per fluid solve (1: PISO mode, the convecting flux of the step before)")
     ap.add_argument("--limits", type=float, nargs="+", metavar="LIMIT", default=None,
@@ -117,6 +120,9 @@ def fluid_table(args) -> dict:
              **(flap_solvers() if args.flap_solvers else {})}
     if args.convection:
         fluid["generator_params"]["convection"] = args.convection
+    if args.p_solver:
+        p_table = {"p": p_solver_table(args.p_solver)}
+        fluid["solvers"] = runner.Replace(runner.merge(dict(fluid["solvers"]), p_table)) if "solvers" in fluid else p_table
     if args.fluid_ranks > 1:
         fluid["n_procs"] = args.fluid_ranks
     if args.outer > 1:
@@ -187,7 +193,7 @@ def analyse(out: Path, args, failure: str | None) -> int:
         **result, "level": args.level, "dt": args.dt, "end_time": args.end, "reached_time": t_end,
         "analysed_from": t_from, "failure": failure, "cells": ncell, "rho_inf": args.rho_inf,
         "limits": args.limits, "outer": args.outer, "boundary_layer": args.boundary_layer, "wake": args.wake,
-        "convection": args.convection, "fluid_ranks": args.fluid_ranks,
+        "convection": args.convection, "p_solver": args.p_solver, "fluid_ranks": args.fluid_ranks,
         "solid_cells": args.solid_cells,
         "scheme": scheme, "accelerator": accel,
         "uy_amplitude_previous_span": (prev or {}).get("amplitude"),

@@ -36,7 +36,7 @@ from fluid_openfoam.foam_dict import Raw, write_dict
 
 from . import fluid_case, mesh
 from .geometry import REFERENCE, RHO_F
-from .sampling import TABLE, against_reference, table_row
+from .sampling import P_SOLVERS, TABLE, against_reference, p_solver_table, table_row
 
 DEPTH = mesh.DEPTH        # forces per metre of span: the one-cell-thick mesh's depth
 BODY = ("cylinder", "flap")
@@ -64,6 +64,8 @@ def parse(argv):
     ap.add_argument("--dt", type=float, default=2e-3)
     ap.add_argument("--outer", type=int, default=2, help="PIMPLE outer correctors")
     ap.add_argument("--convection", default=None, help="div(phi,U) (default: the generator's)")
+    ap.add_argument("--p-solver", choices=P_SOLVERS, default="PCG",
+                    help="the pressure's linear solver, cfd3.toml's tolerances kept (sampling.p_solver_table)")
     ap.add_argument("--dur", type=float, default=3.0, help="seconds run")
     ap.add_argument("--analyse", type=float, default=1.0, help="seconds at the end analysed")
     ap.add_argument("--out", default=None, help="case directory (default build/runs/<name>)")
@@ -125,7 +127,8 @@ def generator_arguments(args, out: Path) -> dict:
     if args.convection:
         params["convection"] = args.convection
     case = bench_tools.scene(HERE / "cfd3.toml", out.parent, {"participants": {"fluid": {
-        "generator_params": params, "pimple": {"n_outer_correctors": args.outer}}}}, dt=args.dt)
+        "generator_params": params, "pimple": {"n_outer_correctors": args.outer},
+        "solvers": {"p": p_solver_table(args.p_solver)}}}}, dt=args.dt)
     pc = case.participants["fluid"]
     return fluid_config.generator_arguments(fluid_config.validate(pc.params, str(case.path), "participants.fluid"))
 
@@ -177,12 +180,12 @@ def report(out: Path, t0: str, wall: float, args) -> int:
     ncell = bench_tools.fluid_cells(out)
     print(f"CFD3 from {args.source} at {t0}: level {args.level:g}, boundary layer {args.boundary_layer:g}, "
           f"wake {args.wake:g}{' (its mesh)' if args.same_mesh else ''} ({ncell} cells), dt {args.dt:g}, "
-          f"{args.outer} outer correctors: {args.dur:g} s in {wall:.0f} s")
+          f"{args.outer} outer correctors, p {args.p_solver}: {args.dur:g} s in {wall:.0f} s")
     runner.write_csv(args.name, {"time": t, "drag": drag, "lift": lift})
     p = runner.write_json(args.name, {
         **result, "source": str(args.source), "source_time": float(t0), "level": args.level,
         "boundary_layer": args.boundary_layer, "wake": args.wake, "same_mesh": args.same_mesh, "dt": args.dt,
-        "outer": args.outer, "convection": args.convection, "duration": args.dur, "analysed_from": t_from,
+        "outer": args.outer, "p_solver": args.p_solver, "convection": args.convection, "duration": args.dur, "analysed_from": t_from,
         "cells": ncell, "lift_amplitude_previous_span": before.get("amplitude"), "wall_s": wall})
     print(f"wrote {p}")
     return 0

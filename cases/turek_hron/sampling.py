@@ -79,3 +79,16 @@ def table_row(name: str, s: dict) -> dict:
 
 
 TABLE = ["quantity", "mean", "amplitude", "frequency", "ref", "err_amp", "err_freq"]
+
+
+P_SOLVERS = ("PCG", "GAMG")
+
+
+def p_solver_table(solver: str) -> dict:
+    """The override of a case file's ``solvers.p`` table (merged: None deletes a key) that
+    makes the pressure's linear solver ``solver`` with the table's tolerances: PCG with DIC
+    (the flap's measured choice), or GAMG with its DIC smoother. pFinal and pcorr inherit it
+    (fluid_openfoam/solver_settings.py)."""
+    if solver == "GAMG":
+        return {"solver": "GAMG", "preconditioner": None, "smoother": "DIC"}
+    return {"solver": "PCG", "preconditioner": "DIC", "smoother": None}

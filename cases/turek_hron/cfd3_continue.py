@@ -66,6 +66,10 @@ def parse(argv):
     ap.add_argument("--convection", default=None, help="div(phi,U) (default: the generator's)")
     ap.add_argument("--p-solver", choices=P_SOLVERS, default="PCG",
                     help="the pressure's linear solver, cfd3.toml's tolerances kept (sampling.p_solver_table)")
+    ap.add_argument("--consistent", choices=("yes", "no"), default=None, help="PIMPLE consistent (default: cfd3.toml's)")
+    ap.add_argument("--p-rel-tol", type=float, default=None, help="p's relTol before the last corrector (cfd3.toml's)")
+    ap.add_argument("--u-rel-tol", type=float, default=None, help="U's relTol before the last outer corrector")
+    ap.add_argument("--u-tolerance", type=float, default=None, help="U's absolute tolerance")
     ap.add_argument("--dur", type=float, default=3.0, help="seconds run")
     ap.add_argument("--analyse", type=float, default=1.0, help="seconds at the end analysed")
     ap.add_argument("--out", default=None, help="case directory (default build/runs/<name>)")
@@ -127,10 +131,26 @@ def generator_arguments(args, out: Path) -> dict:
     if args.convection:
         params["convection"] = args.convection
     case = bench_tools.scene(HERE / "cfd3.toml", out.parent, {"participants": {"fluid": {
-        "generator_params": params, "pimple": {"n_outer_correctors": args.outer},
-        "solvers": {"p": p_solver_table(args.p_solver)}}}}, dt=args.dt)
+        "generator_params": params, "pimple": pimple_table(args), "solvers": solvers_table(args)}}}, dt=args.dt)
     pc = case.participants["fluid"]
     return fluid_config.generator_arguments(fluid_config.validate(pc.params, str(case.path), "participants.fluid"))
+
+
+def pimple_table(args) -> dict:
+    """Overrides of cfd3.toml's pimple table: the outer correctors, and consistent if given."""
+    out = {"n_outer_correctors": args.outer}
+    if args.consistent:
+        out["consistent"] = args.consistent == "yes"
+    return out
+
+
+def solvers_table(args) -> dict:
+    """Overrides of cfd3.toml's solvers table: the pressure's solver, and the tolerances given."""
+    p = p_solver_table(args.p_solver)
+    if args.p_rel_tol is not None:
+        p["rel_tol"] = args.p_rel_tol
+    u = {k: v for k, v in (("rel_tol", args.u_rel_tol), ("tolerance", args.u_tolerance)) if v is not None}
+    return {"p": p, **({"U": u} if u else {})}
 
 
 def write_control(out: Path, t0: float, args) -> None:
@@ -165,6 +185,12 @@ def read_forces(out: Path) -> np.ndarray:
     return np.array(rows)
 
 
+def settings_note(args) -> str:
+    """The solver options given, for the summary line."""
+    given = [(k, getattr(args, k)) for k in ("consistent", "p_rel_tol", "u_rel_tol", "u_tolerance")]
+    return "".join(f", {k} {v}" for k, v in given if v is not None)
+
+
 def report(out: Path, t0: str, wall: float, args) -> int:
     """The half-second amplitudes, the table against CFD3, build/bench/<name>.json and .csv."""
     d = read_forces(out)
@@ -180,12 +206,13 @@ def report(out: Path, t0: str, wall: float, args) -> int:
     ncell = bench_tools.fluid_cells(out)
     print(f"CFD3 from {args.source} at {t0}: level {args.level:g}, boundary layer {args.boundary_layer:g}, "
           f"wake {args.wake:g}{' (its mesh)' if args.same_mesh else ''} ({ncell} cells), dt {args.dt:g}, "
-          f"{args.outer} outer correctors, p {args.p_solver}: {args.dur:g} s in {wall:.0f} s")
+          f"{args.outer} outer correctors, p {args.p_solver}{settings_note(args)}: {args.dur:g} s in {wall:.0f} s")
     runner.write_csv(args.name, {"time": t, "drag": drag, "lift": lift})
     p = runner.write_json(args.name, {
         **result, "source": str(args.source), "source_time": float(t0), "level": args.level,
         "boundary_layer": args.boundary_layer, "wake": args.wake, "same_mesh": args.same_mesh, "dt": args.dt,
-        "outer": args.outer, "p_solver": args.p_solver, "convection": args.convection, "duration": args.dur, "analysed_from": t_from,
+        "outer": args.outer, "p_solver": args.p_solver, "consistent": args.consistent, "p_rel_tol": args.p_rel_tol,
+        "u_rel_tol": args.u_rel_tol, "u_tolerance": args.u_tolerance, "convection": args.convection, "duration": args.dur, "analysed_from": t_from,
         "cells": ncell, "lift_amplitude_previous_span": before.get("amplitude"), "wall_s": wall})
     print(f"wrote {p}")
     return 0

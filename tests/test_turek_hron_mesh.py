@@ -98,3 +98,13 @@ def test_wake_box_keeps_the_body_cell_size_behind_the_tip(tmp_path):
         with pytest.raises(ValueError, match="wake"):
             fluid_case.generate(tmp_path / "fluid", dt=2e-3, variant="FSI3", level=1.0, wake=bad)
     assert not (tmp_path / "fluid").exists()
+
+
+def test_mesh_without_layers_is_the_same_at_every_call(tmp_path):
+    """Without the boundary-layer field gmsh is deterministic: two calls with the same level and
+    wake box write the same file byte for byte, so a study that changes one option on these
+    meshes compares like with like. (With the layers gmsh 4.15.2 gives a different mesh at each
+    call, measured in docs/results/turek_hron.md, "CFD3: ... the mesh's realisation".)"""
+    a = mesh.write_msh(tmp_path / "a.msh", 1.0, wake=0.4).read_bytes()
+    b = mesh.write_msh(tmp_path / "b.msh", 1.0, wake=0.4).read_bytes()
+    assert a == b

@@ -185,6 +185,18 @@ def read_forces(out: Path) -> np.ndarray:
     return np.array(rows)
 
 
+def mesh_options(args) -> dict:
+    """The mesh options of a new mesh; None with ``--same-mesh`` (the source's mesh, whatever made it)."""
+    return {k: None if args.same_mesh else getattr(args, k) for k in ("level", "boundary_layer", "wake")}
+
+
+def mesh_note(args) -> str:
+    """The mesh, for the summary line."""
+    if args.same_mesh:
+        return "the source's mesh"
+    return f"level {args.level:g}, boundary layer {args.boundary_layer:g}, wake {args.wake:g}"
+
+
 def settings_note(args) -> str:
     """The solver options given, for the summary line."""
     given = [(k, getattr(args, k)) for k in ("consistent", "p_rel_tol", "u_rel_tol", "u_tolerance")]
@@ -204,13 +216,12 @@ def report(out: Path, t0: str, wall: float, args) -> int:
     before = periodic_stats(t[t < t_from], lift[t < t_from], t_from - args.analyse)
     runner.print_table([table_row(k, result[k]) for k in result], TABLE)
     ncell = bench_tools.fluid_cells(out)
-    print(f"CFD3 from {args.source} at {t0}: level {args.level:g}, boundary layer {args.boundary_layer:g}, "
-          f"wake {args.wake:g}{' (its mesh)' if args.same_mesh else ''} ({ncell} cells), dt {args.dt:g}, "
+    print(f"CFD3 from {args.source} at {t0}: {mesh_note(args)} ({ncell} cells), dt {args.dt:g}, "
           f"{args.outer} outer correctors, p {args.p_solver}{settings_note(args)}: {args.dur:g} s in {wall:.0f} s")
     runner.write_csv(args.name, {"time": t, "drag": drag, "lift": lift})
     p = runner.write_json(args.name, {
-        **result, "source": str(args.source), "source_time": float(t0), "level": args.level,
-        "boundary_layer": args.boundary_layer, "wake": args.wake, "same_mesh": args.same_mesh, "dt": args.dt,
+        **result, "source": str(args.source), "source_time": float(t0), **mesh_options(args),
+        "same_mesh": args.same_mesh, "dt": args.dt,
         "outer": args.outer, "p_solver": args.p_solver, "consistent": args.consistent, "p_rel_tol": args.p_rel_tol,
         "u_rel_tol": args.u_rel_tol, "u_tolerance": args.u_tolerance, "convection": args.convection, "duration": args.dur, "analysed_from": t_from,
         "cells": ncell, "lift_amplitude_previous_span": before.get("amplitude"), "wall_s": wall})

@@ -84,20 +84,22 @@ bench-flap: setup
 bench-fsi1: setup
 	$(PY) -m cases.turek_hron.bench_fsi1
 
-# CFD3: FSI3's flow with the flag rigid, the fluid alone on FSI3's level-2 mesh with boundary
-# layers and the wake box (docs/results/turek_hron.md, "The fluid alone"): 16 s from rest
+# CFD3: FSI3's flow with the flag rigid, the fluid alone on bench-fsi3's level-2 mesh (no layers,
+# the wake box) with GAMG on the pressure (docs/results/turek_hron.md, "CFD3"): 16 s from rest
 bench-cfd3: setup
-	$(PY) -m cases.turek_hron.bench_cfd3 --level 2 --boundary-layer 8 --wake 0.4 --end 16 --name cfd3
+	$(PY) -m cases.turek_hron.bench_cfd3 --level 2 --wake 0.4 --p-solver GAMG --end 16 --name cfd3
 
-# FSI3 at fluid levels 1, 1.5 and 2: dt 2e-3, the flap's fluid settings with 2 PIMPLE outer
-# correctors, serial-implicit IQN-ILS on the displacement at relative 1e-6 (the measured choice:
-# docs/results/turek_hron.md; level 2 with the fluid on 2 ranks: 1.67x), then build/bench/fsi3.json
-FSI3 := --dt 2e-3 --flap-solvers --outer 2 --scheme serial-implicit --limits 1e-6
+# FSI3 at fluid levels 1, 1.5 and 2 on the meshes without layers with the wake box (0.4 m; gmsh
+# makes them the same at every call): dt 2e-3, the flap's fluid settings with 2 PIMPLE outer
+# correctors and GAMG on the pressure, serial-implicit IQN-ILS on the displacement at relative 1e-6
+# (the measured choices: docs/results/turek_hron.md; level 2 with the fluid on 2 ranks, 27 min),
+# then build/bench/fsi3.json
+FSI3 := --dt 2e-3 --flap-solvers --p-solver GAMG --outer 2 --scheme serial-implicit --limits 1e-6 --wake 0.4
 bench-fsi3: setup
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 $(FSI3) --out build/runs/fsi3_l1_serial --name fsi3_l1_serial
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 1.5 $(FSI3) --out build/runs/fsi3_l1.5_serial --name fsi3_l1.5_serial
-	$(PY) -m cases.turek_hron.bench_fsi3 --level 2 $(FSI3) --fluid-ranks 2 --out build/runs/fsi3_l2_serial_r2 --name fsi3_l2_serial_r2
-	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1_serial fsi3_l1.5_serial fsi3_l2_serial_r2
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 1 $(FSI3) --out build/runs/fsi3_l1_wake0.4_gamg --name fsi3_l1_wake0.4_gamg
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 1.5 $(FSI3) --out build/runs/fsi3_l1.5_wake0.4_gamg --name fsi3_l1.5_wake0.4_gamg
+	$(PY) -m cases.turek_hron.bench_fsi3 --level 2 $(FSI3) --fluid-ranks 2 --out build/runs/fsi3_l2_wake0.4_gamg_r2 --name fsi3_l2_wake0.4_gamg_r2
+	$(PY) -m cases.turek_hron.bench_fsi3 --collect fsi3_l1_wake0.4_gamg fsi3_l1.5_wake0.4_gamg fsi3_l2_wake0.4_gamg_r2
 
 bench-tube: setup
 	$(PY) -m cases.elastic_tube_3d.bench

@@ -13,7 +13,9 @@ written, so a run can be continued by the next (``--from`` its directory).
 The mapped flow is the source mesh's: the first 0.5-1 s after the start carries the change of
 mesh, so ``--dur`` should leave at least a second before the analysed span; the amplitude per
 half second is printed so one can see that it has settled. ``--same-mesh`` keeps the source's
-mesh and copies its fields (a time-step or scheme change, or a plain continuation: exact).
+mesh and copies its fields (a time-step or scheme change, or a plain continuation: smooth from
+a ``bench_cfd3`` case; from a case of this script the first steps carry a pressure transient,
+docs/results/turek_hron.md).
 
 Writes build/bench/<name>.json and .csv (time, drag, lift); the case is in build/runs/<name>.
 """

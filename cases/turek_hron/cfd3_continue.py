@@ -35,6 +35,7 @@ from coupler.series import periodic_stats
 from fluid_openfoam import config as fluid_config
 from fluid_openfoam.case_setup import run_tool
 from fluid_openfoam.foam_dict import Raw, write_dict
+from fluid_openfoam.restart import time_names
 
 from . import fluid_case, mesh
 from .geometry import REFERENCE, RHO_F
@@ -83,16 +84,8 @@ def parse(argv):
 
 
 def time_dirs(case: Path) -> dict[float, Path]:
-    """The case's time directories (not 0) by their time."""
-    out = {}
-    for p in case.iterdir() if case.is_dir() else ():
-        try:
-            t = float(p.name)
-        except ValueError:
-            continue
-        if p.is_dir() and t > 0 and (p / "U").is_file():
-            out[t] = p
-    return out
+    """The case's time directories after 0 that hold U, by their time."""
+    return {t: case / name for name, t in time_names(case).items() if t > 0 and (case / name / "U").is_file()}
 
 
 def source_time(src: Path, name: str | None) -> str:
